@@ -1,0 +1,3 @@
+"""Typed stub of the Rust extension camchain._core."""
+
+__version__: str
