@@ -25,7 +25,7 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
     "torque": ("N*m", "0.1 N m"),
     "rotational_damping": ("N*m*s", "1e-4 N m s"),
     "pressure": ("Pa", "0.25 MPa"),
-    "speed": ("1 / [time]", "rad/s", "6000 rpm"),
+    "speed": ("rad/s", "6000 rpm"),
     "time": ("s", "0.1 s"),
     "volume": ("m^3", "2000 mm^3"),
     "viscosity": ("Pa*s", "0.01 Pa s"),

@@ -1,0 +1,78 @@
+"""Load an engine: TOML file or built-in name -> validated config -> frozen model."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import tomli_w
+from pydantic import ValidationError
+
+from camchain.config.base import ConfigError, describe
+from camchain.config.schema import EngineConfig
+from camchain.valvetrain.camshaft import Camshaft, compile_camshaft
+
+BUILT_IN = ("sc400", "tw550")
+
+
+@dataclass(frozen=True)
+class Engine:
+    """The frozen engine model: validated config plus compiled camshafts."""
+
+    config: EngineConfig
+    camshafts: tuple[Camshaft, ...]
+    source: str  # file path or built-in name
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    def camshaft(self, name: str) -> Camshaft:
+        for cam in self.camshafts:
+            if cam.name == name:
+                return cam
+        names = ", ".join(c.name for c in self.camshafts)
+        raise KeyError(f"no camshaft '{name}' in {self.name} (has: {names})")
+
+
+def read_config_text(source: str | Path) -> tuple[str, Path | None, str]:
+    """(TOML text, folder for relative paths, label) of a file or a built-in engine."""
+    text_source = str(source)
+    if text_source in BUILT_IN:
+        ref = resources.files("camchain.config.engines") / f"{text_source}.toml"
+        return ref.read_text(), None, text_source
+    path = Path(source)
+    if not path.is_file():
+        raise ConfigError(
+            f"config '{source}': no such file, and not a built-in engine ({', '.join(BUILT_IN)})"
+        )
+    return path.read_text(), path.parent, str(path)
+
+
+def parse_config(text: str, label: str = "config") -> EngineConfig:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{label}: not valid TOML: {exc}") from None
+    try:
+        return EngineConfig.model_validate(data)
+    except ValidationError as exc:
+        raise describe(exc, label) from None
+
+
+def compile_engine(cfg: EngineConfig, base: Path | None = None, source: str = "") -> Engine:
+    cams = tuple(compile_camshaft(c, cfg, base) for c in cfg.camshafts)
+    return Engine(config=cfg, camshafts=cams, source=source or cfg.name)
+
+
+def load(source: str | Path) -> Engine:
+    """``camchain.load("sc400")`` or ``camchain.load("my_engine.toml")``."""
+    text, base, label = read_config_text(source)
+    return compile_engine(parse_config(text, label), base, label)
+
+
+def config_to_toml(cfg: EngineConfig) -> str:
+    """The config as TOML with engineering units, loadable again."""
+    return tomli_w.dumps(cfg.model_dump(mode="json", exclude_none=True))

@@ -1,0 +1,65 @@
+"""Direct-acting flat-faced (bucket) tappet (tw550), translating along the valve axis.
+
+The cam's support function is ``p = Rb + s``; the contact point lies ``s'`` off the
+cam-axis line on the tappet face, the profile is ``p e + p_psi e'`` and its
+curvature radius ``Rb + s + s''`` (DESIGN.md 3.2). The torque is ``Fc s'``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from camchain.valvetrain.follower import FollowerResponse
+from camchain.valvetrain.lift import LiftSamples
+
+
+@dataclass(frozen=True)
+class BucketTappet:
+    base_circle_radius: float
+    face_radius: float  # tappet radius, m
+    face_margin: float  # kept clear at the face edge, m
+    offset: float  # tappet axis offset from the cam centre, m
+    lobe_width: float
+    mass: float  # tappet mass (added to the valve side), kg
+    friction_coefficient: float  # sliding
+
+    @property
+    def face_limit(self) -> float:
+        return self.face_radius - self.face_margin
+
+    def respond(
+        self, lift: LiftSamples, theta: np.ndarray, rotation: float, mass: float,
+        rate: float, preload_length: float,
+    ) -> FollowerResponse:
+        s, s1, s2 = lift.s, lift.ds, lift.d2s
+        moving = mass + self.mass
+        support = self.base_circle_radius + s
+        # Follower along +y of the cam frame at theta = 0; the cam turns under it.
+        psi = 0.5 * np.pi - rotation * theta
+        dsupport = -rotation * s1
+        x = support * np.cos(psi) - dsupport * np.sin(psi)
+        y = support * np.sin(psi) + dsupport * np.cos(psi)
+        return FollowerResponse(
+            inertia=moving * s1**2,
+            inertia_slope=2.0 * moving * s1 * s2,
+            spring_torque=rate * (preload_length + s) * s1,
+            force_static=rate * (preload_length + s),
+            force_inertial=moving * s2,
+            moment_arm=s1,
+            friction_arm=support,
+            profile_x=x,
+            profile_y=y,
+            profile_radius=self.base_circle_radius + s + s2,
+            follower_radius=np.inf,
+            contact_width=self.lobe_width,
+            pressure_angle=None,
+            face_excursion=rotation * s1 - self.offset,
+            face_limit=self.face_limit,
+            rocker_angle=None,
+            tip_force_static=rate * (preload_length + s),
+            tip_force_inertial=mass * s2,
+            pivot_static=None,
+            pivot_inertial=None,
+        )

@@ -1,0 +1,201 @@
+"""Frozen valve-train model of a camshaft, compiled from its validated config."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from camchain.config.base import ConfigError
+from camchain.config.schema import (
+    BezierLiftConfig,
+    BucketTappetConfig,
+    CamshaftConfig,
+    EngineConfig,
+    LobeConfig,
+    Material,
+)
+from camchain.valvetrain.bucket import BucketTappet
+from camchain.valvetrain.follower import FollowerResponse
+from camchain.valvetrain.lift import (
+    BezierLift,
+    event_from_table,
+    fit_bezier,
+    peak_parameter,
+    read_lift_table,
+)
+from camchain.valvetrain.rocker import GeometryError, RollerRocker
+
+TWO_PI = 2.0 * np.pi
+
+
+def effective_modulus(a: Material, b: Material) -> float:
+    """Hertz E*: ``1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2``."""
+    return 1.0 / (
+        (1 - a.poisson_ratio**2) / a.young_modulus + (1 - b.poisson_ratio**2) / b.young_modulus
+    )
+
+
+@dataclass(frozen=True)
+class Lobe:
+    name: str
+    kind: str  # "inlet" | "exhaust"
+    cylinder: int
+    copies: int
+    lift: BezierLift
+    follower: RollerRocker | BucketTappet
+    mass: float  # valve-side moving mass of all valves this follower opens, kg
+    rate: float  # spring rate of those valves together, N/m
+    preload_length: float  # x0: spring force = rate (x0 + s), m
+    contact_modulus: float  # Hertz E*, Pa
+    rotation: float  # +1 counter-clockwise cam, -1 clockwise
+    max_lift_angle: float  # cam angle of max lift (a precision point), rad
+
+    def respond(self, theta: np.ndarray, lift=None) -> FollowerResponse:
+        samples = (lift or self.lift).sample(theta)
+        return self.follower.respond(
+            samples, theta, self.rotation, self.mass, self.rate, self.preload_length
+        )
+
+    def with_control_points(self, control_points: np.ndarray) -> Lobe:
+        return replace(self, lift=self.lift.with_control_points(control_points))
+
+
+@dataclass(frozen=True)
+class Camshaft:
+    name: str
+    rotation: float
+    base_circle_radius: float
+    inertia: float
+    bearing_friction: float
+    bearing_viscous: float
+    allowable_hertz: float
+    min_convex_radius: float
+    min_concave_radius: float
+    max_pressure_angle: float
+    lobes: tuple[Lobe, ...]
+    crank_to_cam_ratio: float
+
+    def with_lobes(self, lobes: tuple[Lobe, ...]) -> Camshaft:
+        return replace(self, lobes=lobes)
+
+
+def max_lift_crank_angle(kind: str, timing: float, firing_offset: float) -> float:
+    """Crank angle of max lift from the maker's ATDC/BTDC figure (DESIGN.md 2):
+    gas-exchange TDC of cylinder 1 is at 360 crank deg."""
+    sign = 1.0 if kind == "inlet" else -1.0
+    return float(np.mod(2.0 * np.pi + sign * timing + firing_offset, 4.0 * np.pi))
+
+
+def _lift_law(cfg: LobeConfig, ratio: float, peak_cam: float, base: Path | None) -> BezierLift:
+    lift = cfg.lift
+    if isinstance(lift, BezierLiftConfig):
+        duration = lift.duration_crank / ratio
+        if lift.control_points is not None:
+            points = np.asarray(lift.control_points)
+        else:
+            shape = np.asarray(lift.shape, dtype=float)
+            _, shape_peak = peak_parameter(shape)
+            if shape_peak <= 0:
+                raise ConfigError(f"lobe '{cfg.name}': lift.shape has no positive peak")
+            points = shape * (lift.max_lift / shape_peak)
+    else:
+        path = Path(lift.file)
+        if base is not None and not path.is_absolute():
+            path = base / path
+        if not path.is_file():
+            raise ConfigError(f"lobe '{cfg.name}': lift.file = '{lift.file}': no such file")
+        try:
+            angle_deg, lift_m = read_lift_table(path)
+            span_deg, u, s = event_from_table(angle_deg, lift_m)
+        except ValueError as exc:
+            raise ConfigError(f"lobe '{cfg.name}': lift.file: {exc}") from None
+        span = np.deg2rad(span_deg)
+        duration = span / ratio if lift.angle == "crank" else span
+        points = fit_bezier(u, s, lift.degree)
+    if np.any(points[:4] != 0) or np.any(points[-4:] != 0):
+        raise ConfigError(
+            f"lobe '{cfg.name}': the first and last four control points must be 0 "
+            "(zero lift, velocity, acceleration and jerk at the event ends)"
+        )
+    u_peak, _ = peak_parameter(points)
+    return BezierLift(points, float(np.mod(peak_cam - u_peak * duration, TWO_PI)), duration)
+
+
+def _follower(cfg: LobeConfig, cam: CamshaftConfig, max_lift: float):
+    f = cfg.follower
+    if isinstance(f, BucketTappetConfig):
+        return BucketTappet(
+            base_circle_radius=cam.base_circle_radius,
+            face_radius=0.5 * f.diameter,
+            face_margin=f.face_margin,
+            offset=f.offset,
+            lobe_width=f.lobe_width,
+            mass=f.mass * cfg.valve.count,
+            friction_coefficient=f.sliding_friction,
+        )
+    try:
+        return RollerRocker.place(
+            pivot=np.asarray(f.pivot),
+            roller_arm=f.roller_arm,
+            tip_arm=f.tip_arm,
+            roller_radius=f.roller_radius,
+            roller_width=f.roller_width,
+            base_circle_radius=cam.base_circle_radius,
+            valve_inclination=f.valve_inclination,
+            max_lift=max_lift,
+            inertia=f.inertia,
+            mass=f.mass,
+            mass_centre=None if f.mass_centre is None else np.asarray(f.mass_centre),
+            friction_coefficient=f.rolling_friction,
+        )
+    except GeometryError as exc:
+        raise ConfigError(f"lobe '{cfg.name}': follower: {exc}") from None
+
+
+def compile_camshaft(cfg: CamshaftConfig, engine: EngineConfig, base: Path | None) -> Camshaft:
+    rotation = 1.0 if cfg.rotation == "ccw" else -1.0
+    ratio = engine.crank_to_cam_ratio
+    lobes = []
+    for lc in cfg.lobes:
+        offset = engine.firing_offsets_crank[lc.cylinder - 1]
+        peak_cam = max_lift_crank_angle(lc.kind, lc.max_lift_timing_crank, offset) / ratio
+        lift = _lift_law(lc, ratio, peak_cam, base)
+        _, max_lift = lift.peak()
+        follower = _follower(lc, cfg, max_lift)
+        v = lc.valve
+        lobe = Lobe(
+            name=lc.name,
+            kind=lc.kind,
+            cylinder=lc.cylinder,
+            copies=lc.copies,
+            lift=lift,
+            follower=follower,
+            mass=v.mass * v.count,
+            rate=v.spring_rate * v.count,
+            preload_length=v.spring_preload / v.spring_rate,
+            contact_modulus=effective_modulus(cfg.material, lc.follower.material),
+            rotation=rotation,
+            max_lift_angle=peak_cam,
+        )
+        if isinstance(follower, RollerRocker):
+            try:
+                follower.rocker_angle(np.array([max_lift]))
+            except GeometryError as exc:
+                raise ConfigError(f"lobe '{lc.name}': {exc}") from None
+        lobes.append(lobe)
+    return Camshaft(
+        name=cfg.name,
+        rotation=rotation,
+        base_circle_radius=cfg.base_circle_radius,
+        inertia=cfg.inertia,
+        bearing_friction=cfg.bearing_friction,
+        bearing_viscous=cfg.bearing_viscous,
+        allowable_hertz=cfg.allowable_hertz,
+        min_convex_radius=cfg.min_convex_radius,
+        min_concave_radius=cfg.min_concave_radius,
+        max_pressure_angle=cfg.max_pressure_angle,
+        lobes=tuple(lobes),
+        crank_to_cam_ratio=ratio,
+    )

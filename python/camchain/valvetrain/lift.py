@@ -1,0 +1,178 @@
+"""Valve lift laws as functions of cam angle.
+
+The design law is a Bezier curve over the valve event (DESIGN.md 3.4): with the
+normalised event angle ``u in [0, 1]``, ``s(u) = sum_i c_i B_i,n(u)``. Derivatives
+come from the hodograph (differences of control points), never from finite
+differences. A measured lift table is imported by a least-squares Bezier fit, so
+every lobe carries one kind of lift law and the optimiser can start from it.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+from scipy.special import comb
+
+TWO_PI = 2.0 * np.pi
+# Control points at each end held at zero: zero lift, velocity, acceleration and
+# jerk where the event meets the base circle (C3 continuity).
+BOUNDARY_ZEROS = 4
+
+
+def bernstein(degree: int, u: np.ndarray) -> np.ndarray:
+    """Bernstein basis ``B_i,n(u)`` as a matrix of shape (len(u), degree + 1)."""
+    i = np.arange(degree + 1)
+    u = np.asarray(u, dtype=float)[:, None]
+    return comb(degree, i) * u**i * (1.0 - u) ** (degree - i)
+
+
+@cache
+def _difference(degree: int) -> np.ndarray:
+    """Hodograph: control points of d/du of a degree-n Bezier, ``n (c[i+1] - c[i])``."""
+    d = np.zeros((degree, degree + 1))
+    idx = np.arange(degree)
+    d[idx, idx] = -degree
+    d[idx, idx + 1] = degree
+    return d
+
+
+def derivative_basis(degree: int, u: np.ndarray, order: int) -> np.ndarray:
+    """Matrix M with ``d^k s / du^k = M @ c`` for a degree-n Bezier, exact."""
+    chain = np.eye(degree + 1)
+    for k in range(order):
+        chain = _difference(degree - k) @ chain
+    if order > degree:
+        return np.zeros((len(u), degree + 1))
+    return bernstein(degree - order, u) @ chain
+
+
+def elevate(control_points: np.ndarray, new_degree: int) -> np.ndarray:
+    """Degree elevation: the same curve with more control points."""
+    c = np.asarray(control_points, dtype=float)
+    while len(c) - 1 < new_degree:
+        n1 = len(c)  # new degree
+        i = np.arange(n1 + 1)
+        padded_prev = np.concatenate([[0.0], c])
+        padded_this = np.concatenate([c, [0.0]])
+        c = (i / n1) * padded_prev + (1.0 - i / n1) * padded_this
+    return c
+
+
+def peak_parameter(control_points: np.ndarray) -> tuple[float, float]:
+    """(u, s) of the maximum of a Bezier over [0, 1], to machine precision."""
+    n = len(control_points) - 1
+    u = np.linspace(0.0, 1.0, 2001)
+    s = bernstein(n, u) @ control_points
+    k = int(np.argmax(s))
+    lo, hi = u[max(k - 1, 0)], u[min(k + 1, len(u) - 1)]
+    c1 = _difference(n) @ control_points
+    for _ in range(60):  # bisection on the sign of ds/du
+        mid = 0.5 * (lo + hi)
+        if (bernstein(n - 1, np.array([mid])) @ c1)[0] > 0:
+            lo = mid
+        else:
+            hi = mid
+    um = 0.5 * (lo + hi)
+    return um, float((bernstein(n, np.array([um])) @ control_points)[0])
+
+
+@dataclass(frozen=True)
+class LiftSamples:
+    """Lift and its derivatives with respect to cam angle on a grid (SI: m, m/rad^k)."""
+
+    s: np.ndarray
+    ds: np.ndarray
+    d2s: np.ndarray
+    d3s: np.ndarray
+
+
+@dataclass(frozen=True)
+class BezierLift:
+    """A Bezier lift placed on the cam: event starts at ``start`` (cam rad) and lasts
+    ``duration`` (cam rad); ``control_points`` in metres."""
+
+    control_points: np.ndarray
+    start: float
+    duration: float
+
+    @property
+    def degree(self) -> int:
+        return len(self.control_points) - 1
+
+    def event_parameter(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Normalised event angle u and the mask of angles inside the event."""
+        u = np.mod(np.asarray(theta, dtype=float) - self.start, TWO_PI) / self.duration
+        return u, u <= 1.0
+
+    def basis(self, theta: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Matrices mapping control points to s, s', s'', s''' (cam-angle derivatives)
+        on the grid ``theta``; zero outside the event. The lift is linear in them."""
+        u, inside = self.event_parameter(theta)
+        mats = []
+        for k in range(4):
+            m = np.zeros((len(u), self.degree + 1))
+            m[inside] = derivative_basis(self.degree, u[inside], k) / self.duration**k
+            mats.append(m)
+        return tuple(mats)
+
+    def sample(self, theta: np.ndarray) -> LiftSamples:
+        return LiftSamples(*(m @ self.control_points for m in self.basis(theta)))
+
+    def peak(self) -> tuple[float, float]:
+        """(cam angle, lift) of maximum lift."""
+        u, s = peak_parameter(self.control_points)
+        return float(np.mod(self.start + u * self.duration, TWO_PI)), s
+
+    def with_control_points(self, control_points: np.ndarray) -> BezierLift:
+        return BezierLift(np.asarray(control_points, dtype=float), self.start, self.duration)
+
+
+def fit_bezier(u: np.ndarray, lift: np.ndarray, degree: int) -> np.ndarray:
+    """Least-squares Bezier of ``degree`` through samples (u in [0, 1]) with the
+    C3 boundary zeros imposed: how a measured lift table becomes a design law."""
+    if degree < 2 * BOUNDARY_ZEROS:
+        raise ValueError(f"degree {degree} too low: at least {2 * BOUNDARY_ZEROS} is needed")
+    basis = bernstein(degree, u)[:, BOUNDARY_ZEROS : degree + 1 - BOUNDARY_ZEROS]
+    inner, *_ = np.linalg.lstsq(basis, lift, rcond=None)
+    c = np.zeros(degree + 1)
+    c[BOUNDARY_ZEROS : degree + 1 - BOUNDARY_ZEROS] = inner
+    return c
+
+
+def read_lift_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Read a CSV of ``angle_deg, lift_mm`` (header row optional) -> (deg, m)."""
+    angles, lifts = [], []
+    with open(path, newline="") as fh:
+        for row in csv.reader(fh):
+            if not row or row[0].strip().startswith("#"):
+                continue
+            try:
+                a, s = float(row[0]), float(row[1])
+            except ValueError:
+                if angles:  # a non-numeric row after data is an error, a header is not
+                    raise ValueError(f"{path}: cannot read row {row!r} as numbers") from None
+                continue
+            angles.append(a)
+            lifts.append(s * 1e-3)
+    if len(angles) < 8:
+        raise ValueError(f"{path}: needs at least 8 rows of angle_deg, lift_mm")
+    return np.asarray(angles), np.asarray(lifts)
+
+
+def event_from_table(
+    angle_deg: np.ndarray, lift_m: np.ndarray
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """Event duration (deg, in the table's angle) and (u, lift) of every sample in it."""
+    order = np.argsort(angle_deg)
+    a, s = angle_deg[order], lift_m[order]
+    open_idx = np.nonzero(s > 0.0)[0]
+    if len(open_idx) == 0:
+        raise ValueError("lift table has no positive lift")
+    first, last = max(open_idx[0] - 1, 0), min(open_idx[-1] + 1, len(a) - 1)
+    a0, a1 = a[first], a[last]
+    keep = slice(first, last + 1)
+    return a1 - a0, (a[keep] - a0) / (a1 - a0), s[keep]

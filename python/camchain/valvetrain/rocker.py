@@ -1,0 +1,211 @@
+"""Pivoted roller rocker arm (sc400, thesis fig. 3).
+
+Planar, cam centre at the origin. The rocker turns by phi about pivot P; the roller
+centre is ``C = P + R(phi)(C0 - P)`` and the valve-side tip-arc centre
+``A = P + R(phi)(A0 - P)``; the tip arc slides on the flat valve stem end, so the
+valve lift is ``s(phi) = (A - A0) . u`` with u the opening direction of the valve.
+With ``A0 - P = L_t (cos a, sin a)`` and ``u = (cos b, sin b)`` this is
+``s = L_t (cos(d0 + phi) - cos d0)``, ``d0 = a - b``: inverted in closed form.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from camchain.valvetrain.follower import FollowerResponse
+from camchain.valvetrain.lift import LiftSamples
+
+
+def _perp(v: np.ndarray) -> np.ndarray:
+    """Rotate planar vectors (2, N) or (2,) by +90 deg."""
+    return np.stack([-v[1], v[0]])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[0] * b[1] - a[1] * b[0]
+
+
+class GeometryError(ValueError):
+    """A rocker that cannot be placed on the cam (names the numbers)."""
+
+
+@dataclass(frozen=True)
+class RollerRocker:
+    """Geometry placed so the roller touches the base circle at phi = 0."""
+
+    pivot: np.ndarray  # P, m
+    roller_centre: np.ndarray  # C0 on the base circle, m
+    tip_centre: np.ndarray  # A0, m
+    valve_axis: np.ndarray  # u, unit, opening direction
+    roller_radius: float
+    roller_width: float
+    inertia: float  # about the pivot, kg m^2 (includes the roller)
+    mass: float  # for the pivot reaction, kg
+    mass_centre: np.ndarray  # G0, m
+    friction_coefficient: float  # rolling resistance, tangential / normal force
+
+    @classmethod
+    def place(
+        cls,
+        *,
+        pivot: np.ndarray,
+        roller_arm: float,
+        tip_arm: float,
+        roller_radius: float,
+        roller_width: float,
+        base_circle_radius: float,
+        valve_inclination: float,
+        max_lift: float,
+        inertia: float,
+        mass: float = 0.0,
+        mass_centre: np.ndarray | None = None,
+        friction_coefficient: float = 0.0,
+    ) -> RollerRocker:
+        """Place the rocker: roller on the base circle (the intersection above the cam),
+        tip arm outward and perpendicular to the valve axis at half lift."""
+        p = np.asarray(pivot, dtype=float)
+        dist = float(np.hypot(*p))
+        r_c = base_circle_radius + roller_radius
+        if not abs(r_c - roller_arm) < dist < r_c + roller_arm:
+            raise GeometryError(
+                f"rocker cannot touch the base circle: pivot is {dist * 1e3:.2f} mm from the "
+                f"cam centre, but with roller arm {roller_arm * 1e3:.2f} mm the roller centre "
+                f"(which must be {r_c * 1e3:.2f} mm from the cam centre) reaches only "
+                f"{abs(r_c - roller_arm) * 1e3:.2f} to {(r_c + roller_arm) * 1e3:.2f} mm"
+            )
+        along = (dist**2 + r_c**2 - roller_arm**2) / (2.0 * dist)
+        across = np.sqrt(max(r_c**2 - along**2, 0.0))
+        e = p / dist
+        candidates = [along * e + sgn * across * _perp(e) for sgn in (1.0, -1.0)]
+        c0 = max(candidates, key=lambda c: c[1])
+        outward = -1.0 if p[0] < 0 else 1.0  # the valve side is away from the cam
+        u = np.array([-outward * np.sin(valve_inclination), -np.cos(valve_inclination)])
+        if 2.0 * tip_arm <= max_lift:
+            raise GeometryError(
+                f"tip arm {tip_arm * 1e3:.2f} mm is too short for max lift {max_lift * 1e3:.2f} mm"
+            )
+        # At half lift the tip arm is perpendicular to u and points outward.
+        w = np.array([outward * np.cos(valve_inclination), -np.sin(valve_inclination)])
+        turn = 1.0 if _cross(w, u) > 0 else -1.0  # rotation sense that opens the valve
+        phi_half = turn * np.arcsin(0.5 * max_lift / tip_arm)
+        a0 = p + _rotate(tip_arm * w, -phi_half)
+        g0 = p if mass_centre is None else np.asarray(mass_centre, dtype=float)
+        return cls(
+            pivot=p,
+            roller_centre=c0,
+            tip_centre=a0,
+            valve_axis=u,
+            roller_radius=roller_radius,
+            roller_width=roller_width,
+            inertia=inertia,
+            mass=mass,
+            mass_centre=g0,
+            friction_coefficient=friction_coefficient,
+        )
+
+    @property
+    def rocker_ratio(self) -> float:
+        """Valve lift per roller lift along the base-circle normal, at the start of lift."""
+        ds_dphi = self._tip_rate(0.0)
+        n = self.roller_centre / np.hypot(*self.roller_centre)
+        dc_dphi = _perp(self.roller_centre - self.pivot)
+        return float(abs(ds_dphi / (n @ dc_dphi)))
+
+    def _tip_geometry(self) -> tuple[float, float]:
+        a0 = self.tip_centre - self.pivot
+        length = float(np.hypot(*a0))
+        d0 = np.arctan2(a0[1], a0[0]) - np.arctan2(self.valve_axis[1], self.valve_axis[0])
+        d0 = float(np.mod(d0 + np.pi, 2.0 * np.pi) - np.pi)
+        return length, d0
+
+    def _tip_rate(self, phi):
+        length, d0 = self._tip_geometry()
+        return -length * np.sin(d0 + phi)
+
+    def rocker_angle(self, s: np.ndarray) -> np.ndarray:
+        """phi(s), closed-form inverse of the tip kinematics."""
+        length, d0 = self._tip_geometry()
+        g = s / length + np.cos(d0)
+        if np.any(np.abs(g) > 1.0):
+            raise GeometryError("lift exceeds what the tip arm can produce")
+        return np.sign(d0) * np.arccos(g) - d0
+
+    def respond(
+        self, lift: LiftSamples, theta: np.ndarray, rotation: float, mass: float,
+        rate: float, preload_length: float,
+    ) -> FollowerResponse:
+        """Kinematics and force coefficients. ``mass``, ``rate``: valve side, all valves
+        of this rocker together; ``preload_length`` x0 so the spring force is
+        ``rate (x0 + s)``; ``rotation`` +1 for a counter-clockwise cam."""
+        s, s1, s2 = lift.s, lift.ds, lift.d2s
+        length, d0 = self._tip_geometry()
+        phi = self.rocker_angle(s)
+        ds_dphi = -length * np.sin(d0 + phi)
+        d2s_dphi2 = -length * np.cos(d0 + phi)
+        phi1 = s1 / ds_dphi
+        phi2 = (s2 - d2s_dphi2 * phi1**2) / ds_dphi
+
+        c_rel = _rotate(self.roller_centre - self.pivot, phi)  # (2, N)
+        c = self.pivot[:, None] + c_rel
+        dc_dphi = _perp(c_rel)
+        w = dc_dphi * phi1  # dC/dtheta
+        wd = dc_dphi * phi2 - c_rel * phi1**2
+        # Pitch curve in the cam frame, its derivatives rotated back to the world frame.
+        v = w - rotation * _perp(c)
+        vd = wd - 2.0 * rotation * _perp(w) - c
+        speed = np.hypot(*v)
+        normal = rotation * _perp(v) / speed  # outward normal of the pitch curve
+        pitch_radius = -rotation * speed**3 / _cross(v, vd)
+        profile_radius = pitch_radius - self.roller_radius
+
+        contact = c - self.roller_radius * normal
+        cam_x, cam_y = _rotate(contact, -rotation * theta)
+
+        transmission = np.sum(normal * dc_dphi, axis=0)  # n . dC/dphi
+        force_static = rate * (preload_length + s) * ds_dphi / transmission
+        force_inertial = (mass * s2 * ds_dphi + self.inertia * phi2) / transmission
+
+        tip_static = rate * (preload_length + s)
+        tip_inertial = mass * s2
+        # Rocker force balance: pivot + cam contact + valve tip = rocker mass x accel.
+        g_rel = _rotate(self.mass_centre - self.pivot, phi)
+        accel = _perp(g_rel) * phi2 - g_rel * phi1**2  # per omega^2
+        u = self.valve_axis[:, None]
+        pivot_static = -force_static * normal + tip_static * u
+        pivot_inertial = self.mass * accel - force_inertial * normal + tip_inertial * u
+
+        dc_dphi_unit = dc_dphi / np.hypot(*dc_dphi)
+        cos_pa = np.clip(np.abs(np.sum(normal * dc_dphi_unit, axis=0)), 0.0, 1.0)
+        return FollowerResponse(
+            inertia=mass * s1**2 + self.inertia * phi1**2,
+            inertia_slope=2.0 * (mass * s1 * s2 + self.inertia * phi1 * phi2),
+            spring_torque=rate * (preload_length + s) * s1,
+            force_static=force_static,
+            force_inertial=force_inertial,
+            moment_arm=rotation * _cross(c, normal),
+            friction_arm=np.abs(np.sum(contact * normal, axis=0)),
+            profile_x=cam_x,
+            profile_y=cam_y,
+            profile_radius=profile_radius,
+            follower_radius=self.roller_radius,
+            contact_width=self.roller_width,
+            pressure_angle=np.arccos(cos_pa),
+            face_excursion=None,
+            face_limit=None,
+            rocker_angle=phi,
+            tip_force_static=tip_static,
+            tip_force_inertial=tip_inertial,
+            pivot_static=pivot_static,
+            pivot_inertial=pivot_inertial,
+        )
+
+
+def _rotate(v: np.ndarray, angle) -> np.ndarray:
+    """Rotate planar vector(s) by angle(s): v (2,) or (2, N), angle scalar or (N,)."""
+    ca, sa = np.cos(angle), np.sin(angle)
+    v = np.asarray(v, dtype=float)
+    if v.ndim == 1 and np.ndim(angle) > 0:
+        v = v[:, None]
+    return np.stack([ca * v[0] - sa * v[1], sa * v[0] + ca * v[1]])
