@@ -222,3 +222,13 @@ def analyse_camshaft(
     return CamshaftAnalysis(
         cam, speeds_rpm, tables, torque, friction, tuple(forces), tuple(stresses), summary
     )
+
+
+def analyse_engine(engine, speeds_rpm=None, n_points: int = DEFAULT_POINTS):
+    """Every camshaft of an engine at the given (default: the engine's report) speeds."""
+    sp = engine.config.speeds
+    rpm = np.asarray(sp.report) * RPM if speeds_rpm is None else np.asarray(speeds_rpm, float)
+    return [
+        analyse_camshaft(cam, rpm, n_points, idle_rpm=sp.idle * RPM, limit_rpm=sp.limit * RPM)
+        for cam in engine.camshafts
+    ]
