@@ -40,8 +40,8 @@ def load_config(source):
 
 
 def _cmd_torque(args) -> int:
-    from camchain.report.torque import summary_table, torque_json, write_outputs
     from camchain.report.staging import staged_folder
+    from camchain.report.torque import summary_table, torque_json, write_outputs
     from camchain.valvetrain.analysis import analyse_engine
 
     engine = load_config(args.config)
@@ -62,8 +62,8 @@ def _cmd_torque(args) -> int:
 
 
 def _cmd_demo(args) -> int:
-    from camchain.report.torque import summary_table, write_outputs
     from camchain.report.staging import staged_folder
+    from camchain.report.torque import summary_table, write_outputs
     from camchain.valvetrain.analysis import analyse_engine
 
     out = Path(args.out)
@@ -102,8 +102,12 @@ def build_parser() -> argparse.ArgumentParser:
         "float speed, Hertz stress and the design checks per camshaft.",
     )
     p.add_argument("config", help="TOML file or built-in engine name (sc400, tw550)")
-    p.add_argument("--rpm", type=_rpm_list, default=None,
-                   help="engine speeds in rpm, e.g. 4000,6000,8000 (default: the engine's)")
+    p.add_argument(
+        "--rpm",
+        type=_rpm_list,
+        default=None,
+        help="engine speeds in rpm, e.g. 4000,6000,8000 (default: the engine's)",
+    )
     p.add_argument("--points", type=int, default=720, help="cam-angle grid points (default 720)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--out", help="write CSV tables, PNG plots and netCDF here")

@@ -11,7 +11,7 @@ import tomli_w
 from pydantic import ValidationError
 
 from camchain.config.base import ConfigError, describe
-from camchain.config.schema import EngineConfig
+from camchain.config.schema import UNION_TAGS, EngineConfig
 from camchain.valvetrain.camshaft import Camshaft, compile_camshaft
 
 BUILT_IN = ("sc400", "tw550")
@@ -59,12 +59,19 @@ def parse_config(text: str, label: str = "config") -> EngineConfig:
     try:
         return EngineConfig.model_validate(data)
     except ValidationError as exc:
-        raise describe(exc, label) from None
+        raise describe(exc, label, UNION_TAGS) from None
 
 
 def compile_engine(cfg: EngineConfig, base: Path | None = None, source: str = "") -> Engine:
-    cams = tuple(compile_camshaft(c, cfg, base) for c in cfg.camshafts)
-    return Engine(config=cfg, camshafts=cams, source=source or cfg.name)
+    cams = []
+    for i, cam in enumerate(cfg.camshafts):
+        try:
+            cams.append(compile_camshaft(cam, cfg, base))
+        except ConfigError as exc:
+            raise ConfigError(
+                f"{source or cfg.name}: camshafts[{i}] ('{cam.name}'): {exc}"
+            ) from None
+    return Engine(config=cfg, camshafts=tuple(cams), source=source or cfg.name)
 
 
 def load(source: str | Path) -> Engine:

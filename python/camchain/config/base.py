@@ -15,9 +15,11 @@ class ConfigError(ValueError):
     """Bad input, reported as one message; the CLI maps it to exit status 2."""
 
 
-def _location(loc: tuple) -> str:
+def _location(loc: tuple, tags: frozenset[str]) -> str:
     out = ""
     for part in loc:
+        if part in tags:  # the tag of a tagged union (e.g. follower type) is not a key
+            continue
         if isinstance(part, int):
             out += f"[{part}]"
         else:
@@ -25,12 +27,24 @@ def _location(loc: tuple) -> str:
     return out or "(top level)"
 
 
-def describe(error: ValidationError, source: str = "config") -> ConfigError:
-    """Turn a pydantic ValidationError into one ConfigError naming field, value and rule."""
+_RULES = {
+    "greater_than": "must be > {gt}",
+    "greater_than_equal": "must be >= {ge}",
+    "less_than": "must be < {lt}",
+    "less_than_equal": "must be <= {le}",
+}
+
+
+def describe(
+    error: ValidationError, source: str = "config", tags: frozenset[str] = frozenset()
+) -> ConfigError:
+    """Turn a pydantic ValidationError into one ConfigError naming field, value and rule
+    (limits of quantities are in SI units)."""
     lines = []
     for item in error.errors():
-        where = _location(item["loc"])
-        msg = item["msg"].removeprefix("Value error, ")
+        where = _location(item["loc"], tags)
+        rule = _RULES.get(item["type"])
+        msg = rule.format(**item["ctx"]) if rule else item["msg"].removeprefix("Value error, ")
         if item["type"] == "extra_forbidden":
             lines.append(f"{source}: unknown key '{where}' (not a field of this block)")
         elif item["type"] == "missing":

@@ -21,6 +21,9 @@ from camchain.config.units import (
     Torque,
 )
 
+# Tags of the tagged unions below; pydantic puts them in error locations.
+UNION_TAGS = frozenset({"bezier", "table", "roller_rocker", "bucket"})
+
 Positive = Field(gt=0)
 NonNegative = Field(ge=0)
 

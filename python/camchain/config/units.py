@@ -64,7 +64,9 @@ def to_si(value: object, dimension: str) -> float:
     except Exception as exc:  # pint raises several unrelated types for bad text
         raise UnitError(f"cannot read {value!r} as a {dimension} such as '{example}'") from exc
     if isinstance(q, int | float) or q.unitless:
-        raise UnitError(f"missing unit: {value!r} needs a {dimension} unit, for example '{example}'")
+        raise UnitError(
+            f"missing unit: {value!r} needs a {dimension} unit, for example '{example}'"
+        )
     if dimension == "angle":
         if not q.dimensionless:
             raise UnitError(f"wrong unit: {value!r} is not an angle (use e.g. '{example}')")

@@ -27,8 +27,12 @@ def torque_plot(result: CamshaftAnalysis, path: Path, title: str = "") -> Path:
         ax.plot(deg, t, label=f"{rpm:.0f} rpm")
     ax.plot(deg, result.tables.spring_torque, "k--", lw=1, label="static (spring)")
     ax.axhline(0.0, color="0.6", lw=0.8)
-    ax.set(xlabel="cam angle [deg]", ylabel="torque [N m]", xlim=(0, 360),
-           title=title or f"{result.camshaft.name}: camshaft torque")
+    ax.set(
+        xlabel="cam angle [deg]",
+        ylabel="torque [N m]",
+        xlim=(0, 360),
+        title=title or f"{result.camshaft.name}: camshaft torque",
+    )
     ax.legend(fontsize=8, ncol=2)
     ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -73,8 +77,12 @@ def profile_plot(result: CamshaftAnalysis, path: Path) -> Path:
         y = np.append(resp.profile_y, resp.profile_y[0]) * 1e3
         ax.plot(x, y, label=lobe.name)
     ax.plot([0], [0], "k+")
-    ax.set(aspect="equal", xlabel="x [mm]", ylabel="y [mm]",
-           title=f"{result.camshaft.name}: cam profiles")
+    ax.set(
+        aspect="equal",
+        xlabel="x [mm]",
+        ylabel="y [mm]",
+        title=f"{result.camshaft.name}: cam profiles",
+    )
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()

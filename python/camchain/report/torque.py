@@ -49,9 +49,17 @@ def torque_json(result: CamshaftAnalysis) -> dict:
     checks = []
     for c in s.checks:
         value, limit, unit = check_display(c)
-        checks.append({"name": c.name, "lobe": c.lobe, "value": _finite(value),
-                       "limit": _finite(limit), "unit": unit, "holds": c.holds,
-                       "angle_deg": c.angle_deg})
+        checks.append(
+            {
+                "name": c.name,
+                "lobe": c.lobe,
+                "value": _finite(value),
+                "limit": _finite(limit),
+                "unit": unit,
+                "holds": c.holds,
+                "angle_deg": c.angle_deg,
+            }
+        )
     return {
         "name": s.name,
         "cam_angle_deg": np.round(deg, 9).tolist(),
@@ -67,10 +75,15 @@ def torque_json(result: CamshaftAnalysis) -> dict:
         "friction_torque_Nm": s.friction_torque_Nm,
         "checks": checks,
         "lobes": [
-            {"name": lobe.name, "kind": lobe.kind, "cylinder": lobe.cylinder,
-             "copies": lobe.copies, "lift_mm": (lift.s * 1e3).tolist(),
-             "max_lift_mm": float(lift.s.max() * 1e3),
-             "max_lift_cam_deg": float(np.rad2deg(lobe.max_lift_angle))}
+            {
+                "name": lobe.name,
+                "kind": lobe.kind,
+                "cylinder": lobe.cylinder,
+                "copies": lobe.copies,
+                "lift_mm": (lift.s * 1e3).tolist(),
+                "max_lift_mm": float(lift.s.max() * 1e3),
+                "max_lift_cam_deg": float(np.rad2deg(lobe.max_lift_angle)),
+            }
             for lobe, lift in zip(result.camshaft.lobes, result.tables.lifts, strict=True)
         ],
     }
@@ -87,27 +100,38 @@ def write_csv(result: CamshaftAnalysis, folder: Path) -> list[Path]:
     torque_path = folder / f"{name}_torque.csv"
     with open(torque_path, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["cam_angle_deg", "static_Nm"] + [f"torque_{r:.0f}rpm_Nm"
-                                                       for r in result.speeds_rpm])
+        w.writerow(
+            ["cam_angle_deg", "static_Nm"] + [f"torque_{r:.0f}rpm_Nm" for r in result.speeds_rpm]
+        )
         for i, d in enumerate(deg):
-            w.writerow([f"{d:.3f}", f"{result.tables.spring_torque[i]:.6g}"]
-                       + [f"{t:.6g}" for t in result.torque[:, i]])
+            w.writerow(
+                [f"{d:.3f}", f"{result.tables.spring_torque[i]:.6g}"]
+                + [f"{t:.6g}" for t in result.torque[:, i]]
+            )
     lift_path = folder / f"{name}_lift.csv"
     with open(lift_path, "w", newline="") as fh:
         w = csv.writer(fh)
         head = ["cam_angle_deg"]
         for lobe in result.camshaft.lobes:
-            head += [f"{lobe.name}_lift_mm", f"{lobe.name}_velocity_mm_per_deg",
-                     f"{lobe.name}_accel_mm_per_deg2", f"{lobe.name}_profile_x_mm",
-                     f"{lobe.name}_profile_y_mm"]
+            head += [
+                f"{lobe.name}_lift_mm",
+                f"{lobe.name}_velocity_mm_per_deg",
+                f"{lobe.name}_accel_mm_per_deg2",
+                f"{lobe.name}_profile_x_mm",
+                f"{lobe.name}_profile_y_mm",
+            ]
         w.writerow(head)
         per_deg = np.pi / 180.0
         for i, d in enumerate(deg):
             row = [f"{d:.3f}"]
             for lift, resp in zip(result.tables.lifts, result.tables.responses, strict=True):
-                row += [f"{lift.s[i] * 1e3:.6f}", f"{lift.ds[i] * 1e3 * per_deg:.6g}",
-                        f"{lift.d2s[i] * 1e3 * per_deg**2:.6g}", f"{resp.profile_x[i] * 1e3:.6f}",
-                        f"{resp.profile_y[i] * 1e3:.6f}"]
+                row += [
+                    f"{lift.s[i] * 1e3:.6f}",
+                    f"{lift.ds[i] * 1e3 * per_deg:.6g}",
+                    f"{lift.d2s[i] * 1e3 * per_deg**2:.6g}",
+                    f"{resp.profile_x[i] * 1e3:.6f}",
+                    f"{resp.profile_y[i] * 1e3:.6f}",
+                ]
             w.writerow(row)
     return [torque_path, lift_path]
 

@@ -173,34 +173,73 @@ def analyse_camshaft(
             float_rpm, float_angle = lobe_float, None if k is None else float(theta_deg[k])
         if limit_rpm is not None:
             checks.append(
-                Check("float_speed", lobe.name, lobe_float, limit_rpm, "rpm",
-                      lobe_float >= limit_rpm, float_angle if k is None else float(theta_deg[k]),
-                      "min")
+                Check(
+                    "float_speed",
+                    lobe.name,
+                    lobe_float,
+                    limit_rpm,
+                    "rpm",
+                    lobe_float >= limit_rpm,
+                    float_angle if k is None else float(theta_deg[k]),
+                    "min",
+                )
             )
             ends = [limit_rpm] if idle_rpm is None else [idle_rpm, limit_rpm]
             p_ends = hertz_stress(
-                contact_force(resp, cam_speed(ends, ratio)), resp.profile_radius,
-                resp.follower_radius, resp.contact_width, lobe.contact_modulus,
+                contact_force(resp, cam_speed(ends, ratio)),
+                resp.profile_radius,
+                resp.follower_radius,
+                resp.contact_width,
+                lobe.contact_modulus,
             )
             i, j = np.unravel_index(np.argmax(p_ends), p_ends.shape)
             checks.append(
-                Check("hertz_stress", lobe.name, float(p_ends[i, j]), cam.allowable_hertz, "Pa",
-                      bool(p_ends[i, j] <= cam.allowable_hertz), float(theta_deg[j]), "max")
+                Check(
+                    "hertz_stress",
+                    lobe.name,
+                    float(p_ends[i, j]),
+                    cam.allowable_hertz,
+                    "Pa",
+                    bool(p_ends[i, j] <= cam.allowable_hertz),
+                    float(theta_deg[j]),
+                    "max",
+                )
             )
         checks.extend(
-            curvature_checks(lobe.name, resp, theta_deg, cam.min_convex_radius,
-                             cam.min_concave_radius)
+            curvature_checks(
+                lobe.name, resp, theta_deg, cam.min_convex_radius, cam.min_concave_radius
+            )
         )
         if resp.pressure_angle is not None:
             k = int(np.argmax(resp.pressure_angle))
             value = float(resp.pressure_angle[k])
-            checks.append(Check("pressure_angle", lobe.name, value, cam.max_pressure_angle, "rad",
-                                value <= cam.max_pressure_angle, float(theta_deg[k]), "max"))
+            checks.append(
+                Check(
+                    "pressure_angle",
+                    lobe.name,
+                    value,
+                    cam.max_pressure_angle,
+                    "rad",
+                    value <= cam.max_pressure_angle,
+                    float(theta_deg[k]),
+                    "max",
+                )
+            )
         if resp.face_excursion is not None:
             k = int(np.argmax(np.abs(resp.face_excursion)))
             value = float(abs(resp.face_excursion[k]))
-            checks.append(Check("face_excursion", lobe.name, value, resp.face_limit, "m",
-                                value <= resp.face_limit, float(theta_deg[k]), "max"))
+            checks.append(
+                Check(
+                    "face_excursion",
+                    lobe.name,
+                    value,
+                    resp.face_limit,
+                    "m",
+                    value <= resp.face_limit,
+                    float(theta_deg[k]),
+                    "max",
+                )
+            )
 
     p_all = np.stack(stresses)  # (lobe, speed, angle)
     flat = p_all.transpose(1, 0, 2).reshape(len(speeds_rpm), -1)

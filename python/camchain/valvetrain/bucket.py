@@ -30,8 +30,13 @@ class BucketTappet:
         return self.face_radius - self.face_margin
 
     def respond(
-        self, lift: LiftSamples, theta: np.ndarray, rotation: float, mass: float,
-        rate: float, preload_length: float,
+        self,
+        lift: LiftSamples,
+        theta: np.ndarray,
+        rotation: float,
+        mass: float,
+        rate: float,
+        preload_length: float,
     ) -> FollowerResponse:
         s, s1, s2 = lift.s, lift.ds, lift.d2s
         moving = mass + self.mass

@@ -98,25 +98,25 @@ def _lift_law(cfg: LobeConfig, ratio: float, peak_cam: float, base: Path | None)
             shape = np.asarray(lift.shape, dtype=float)
             _, shape_peak = peak_parameter(shape)
             if shape_peak <= 0:
-                raise ConfigError(f"lobe '{cfg.name}': lift.shape has no positive peak")
+                raise ConfigError(f"('{cfg.name}').lift.shape: has no positive peak")
             points = shape * (lift.max_lift / shape_peak)
     else:
         path = Path(lift.file)
         if base is not None and not path.is_absolute():
             path = base / path
         if not path.is_file():
-            raise ConfigError(f"lobe '{cfg.name}': lift.file = '{lift.file}': no such file")
+            raise ConfigError(f"('{cfg.name}').lift.file = '{lift.file}': no such file")
         try:
             angle_deg, lift_m = read_lift_table(path)
             span_deg, u, s = event_from_table(angle_deg, lift_m)
         except ValueError as exc:
-            raise ConfigError(f"lobe '{cfg.name}': lift.file: {exc}") from None
+            raise ConfigError(f"('{cfg.name}').lift.file: {exc}") from None
         span = np.deg2rad(span_deg)
         duration = span / ratio if lift.angle == "crank" else span
         points = fit_bezier(u, s, lift.degree)
     if np.any(points[:4] != 0) or np.any(points[-4:] != 0):
         raise ConfigError(
-            f"lobe '{cfg.name}': the first and last four control points must be 0 "
+            f"('{cfg.name}').lift: the first and last four control points must be 0 "
             "(zero lift, velocity, acceleration and jerk at the event ends)"
         )
     u_peak, _ = peak_parameter(points)
@@ -151,40 +151,52 @@ def _follower(cfg: LobeConfig, cam: CamshaftConfig, max_lift: float):
             friction_coefficient=f.rolling_friction,
         )
     except GeometryError as exc:
-        raise ConfigError(f"lobe '{cfg.name}': follower: {exc}") from None
+        raise ConfigError(f"('{cfg.name}').follower: {exc}") from None
+
+
+def _compile_lobe(
+    lc: LobeConfig,
+    cfg: CamshaftConfig,
+    engine: EngineConfig,
+    rotation: float,
+    base: Path | None,
+) -> Lobe:
+    ratio = engine.crank_to_cam_ratio
+    offset = engine.firing_offsets_crank[lc.cylinder - 1]
+    peak_cam = max_lift_crank_angle(lc.kind, lc.max_lift_timing_crank, offset) / ratio
+    lift = _lift_law(lc, ratio, peak_cam, base)
+    _, max_lift = lift.peak()
+    follower = _follower(lc, cfg, max_lift)
+    if isinstance(follower, RollerRocker):
+        try:
+            follower.rocker_angle(np.array([max_lift]))
+        except GeometryError as exc:
+            raise ConfigError(f"('{lc.name}').follower: {exc}") from None
+    v = lc.valve
+    return Lobe(
+        name=lc.name,
+        kind=lc.kind,
+        cylinder=lc.cylinder,
+        copies=lc.copies,
+        lift=lift,
+        follower=follower,
+        mass=v.mass * v.count,
+        rate=v.spring_rate * v.count,
+        preload_length=v.spring_preload / v.spring_rate,
+        contact_modulus=effective_modulus(cfg.material, lc.follower.material),
+        rotation=rotation,
+        max_lift_angle=peak_cam,
+    )
 
 
 def compile_camshaft(cfg: CamshaftConfig, engine: EngineConfig, base: Path | None) -> Camshaft:
     rotation = 1.0 if cfg.rotation == "ccw" else -1.0
-    ratio = engine.crank_to_cam_ratio
     lobes = []
-    for lc in cfg.lobes:
-        offset = engine.firing_offsets_crank[lc.cylinder - 1]
-        peak_cam = max_lift_crank_angle(lc.kind, lc.max_lift_timing_crank, offset) / ratio
-        lift = _lift_law(lc, ratio, peak_cam, base)
-        _, max_lift = lift.peak()
-        follower = _follower(lc, cfg, max_lift)
-        v = lc.valve
-        lobe = Lobe(
-            name=lc.name,
-            kind=lc.kind,
-            cylinder=lc.cylinder,
-            copies=lc.copies,
-            lift=lift,
-            follower=follower,
-            mass=v.mass * v.count,
-            rate=v.spring_rate * v.count,
-            preload_length=v.spring_preload / v.spring_rate,
-            contact_modulus=effective_modulus(cfg.material, lc.follower.material),
-            rotation=rotation,
-            max_lift_angle=peak_cam,
-        )
-        if isinstance(follower, RollerRocker):
-            try:
-                follower.rocker_angle(np.array([max_lift]))
-            except GeometryError as exc:
-                raise ConfigError(f"lobe '{lc.name}': {exc}") from None
-        lobes.append(lobe)
+    for j, lc in enumerate(cfg.lobes):
+        try:
+            lobes.append(_compile_lobe(lc, cfg, engine, rotation, base))
+        except ConfigError as exc:
+            raise ConfigError(f"lobes[{j}]{exc}") from None
     return Camshaft(
         name=cfg.name,
         rotation=rotation,
@@ -197,5 +209,5 @@ def compile_camshaft(cfg: CamshaftConfig, engine: EngineConfig, base: Path | Non
         min_concave_radius=cfg.min_concave_radius,
         max_pressure_angle=cfg.max_pressure_angle,
         lobes=tuple(lobes),
-        crank_to_cam_ratio=ratio,
+        crank_to_cam_ratio=engine.crank_to_cam_ratio,
     )

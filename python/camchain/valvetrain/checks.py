@@ -41,7 +41,10 @@ def float_speed(response: FollowerResponse) -> tuple[float, int | None]:
 
 
 def hertz_stress(
-    force: np.ndarray, profile_radius: np.ndarray, follower_radius: float, width: float,
+    force: np.ndarray,
+    profile_radius: np.ndarray,
+    follower_radius: float,
+    width: float,
     modulus: float,
 ) -> np.ndarray:
     """Line-contact Hertz pressure ``sqrt(Fc E* / (pi w R))``, ``1/R = 1/rho + 1/r``
@@ -53,7 +56,10 @@ def hertz_stress(
 
 
 def curvature_checks(
-    lobe: str, response: FollowerResponse, theta_deg: np.ndarray, min_convex: float,
+    lobe: str,
+    response: FollowerResponse,
+    theta_deg: np.ndarray,
+    min_convex: float,
     min_concave: float,
 ) -> list[Check]:
     """Cusp (undercut), convex radius and concave flank radius of the profile.
@@ -67,15 +73,33 @@ def curvature_checks(
     angle = float(theta_deg[k])
     out = [
         Check("profile_cusp", lobe, smallest, 0.0, "m", smallest > 0, angle, "min"),
-        Check("min_convex_radius", lobe, smallest, min_convex, "m", smallest >= min_convex,
-              angle, "min"),
+        Check(
+            "min_convex_radius",
+            lobe,
+            smallest,
+            min_convex,
+            "m",
+            smallest >= min_convex,
+            angle,
+            "min",
+        ),
     ]
     concave = ~convex
     if np.any(concave):
         j = int(np.argmax(np.where(concave, rho, -np.inf)))  # smallest |rho|
         flank = float(-rho[j])
-        out.append(Check("min_concave_radius", lobe, flank, min_concave, "m",
-                         flank >= min_concave, float(theta_deg[j]), "min"))
+        out.append(
+            Check(
+                "min_concave_radius",
+                lobe,
+                flank,
+                min_concave,
+                "m",
+                flank >= min_concave,
+                float(theta_deg[j]),
+                "min",
+            )
+        )
     else:
         out.append(Check("min_concave_radius", lobe, np.inf, min_concave, "m", True, None, "min"))
     return out

@@ -26,14 +26,17 @@ def camshaft_dataset(result: CamshaftAnalysis) -> xr.Dataset:
 
     def optional(attr):
         return np.stack(
-            [np.full_like(tables.theta, np.nan) if getattr(r, attr) is None else getattr(r, attr)
-             for r in resp]
+            [
+                np.full_like(tables.theta, np.nan) if getattr(r, attr) is None else getattr(r, attr)
+                for r in resp
+            ]
         )
 
     w2 = omega[:, None, None] ** 2
-    tip = np.stack([r.tip_force_static for r in resp])[None] + w2 * np.stack(
-        [r.tip_force_inertial for r in resp]
-    )[None]
+    tip = (
+        np.stack([r.tip_force_static for r in resp])[None]
+        + w2 * np.stack([r.tip_force_inertial for r in resp])[None]
+    )
     pivot = []
     for r in resp:
         if r.pivot_static is None:
@@ -49,30 +52,43 @@ def camshaft_dataset(result: CamshaftAnalysis) -> xr.Dataset:
         "rocker_angle": _var(la, optional("rocker_angle"), "rad", "rocker angle from base circle"),
         "profile_x": _var(la, np.stack([r.profile_x for r in resp]), "m", "cam profile x"),
         "profile_y": _var(la, np.stack([r.profile_y for r in resp]), "m", "cam profile y"),
-        "profile_radius": _var(la, np.stack([r.profile_radius for r in resp]), "m",
-                               "profile curvature radius (negative: concave)"),
+        "profile_radius": _var(
+            la,
+            np.stack([r.profile_radius for r in resp]),
+            "m",
+            "profile curvature radius (negative: concave)",
+        ),
         "pressure_angle": _var(la, optional("pressure_angle"), "rad", "pressure angle"),
-        "face_excursion": _var(la, optional("face_excursion"), "m",
-                               "contact offset on the tappet face"),
-        "contact_force": _var(sla, np.stack(result.contact_forces, axis=1), "N",
-                              "cam-follower contact force"),
+        "face_excursion": _var(
+            la, optional("face_excursion"), "m", "contact offset on the tappet face"
+        ),
+        "contact_force": _var(
+            sla, np.stack(result.contact_forces, axis=1), "N", "cam-follower contact force"
+        ),
         "tip_force": _var(sla, tip, "N", "valve-side force (valve tip or tappet)"),
         "pivot_reaction": _var(sla, np.stack(pivot, axis=1), "N", "rocker pivot reaction"),
         "hertz_stress": _var(sla, np.stack(result.hertz, axis=1), "Pa", "max Hertz pressure"),
         "torque": _var(("speed", "cam_angle"), result.torque, "N m", "camshaft drive torque"),
-        "torque_static": _var(("cam_angle",), tables.spring_torque, "N m",
-                              "static (spring) torque A = V'"),
-        "torque_inertial": _var(("speed", "cam_angle"),
-                                omega[:, None] ** 2 * tables.inertial_coefficient, "N m",
-                                "inertial torque omega^2 J'/2"),
+        "torque_static": _var(
+            ("cam_angle",), tables.spring_torque, "N m", "static (spring) torque A = V'"
+        ),
+        "torque_inertial": _var(
+            ("speed", "cam_angle"),
+            omega[:, None] ** 2 * tables.inertial_coefficient,
+            "N m",
+            "inertial torque omega^2 J'/2",
+        ),
         "torque_friction": _var(("speed", "cam_angle"), result.friction, "N m", "friction torque"),
         "J": _var(("cam_angle",), tables.inertia, "kg m^2", "equivalent inertia J(theta)"),
         "dJ_dtheta": _var(("cam_angle",), tables.inertia_slope, "kg m^2/rad", "J'(theta)"),
         "dV_dtheta": _var(("cam_angle",), tables.spring_torque, "N m", "V'(theta)"),
     }
     coords = {
-        "cam_angle": ("cam_angle", np.rad2deg(tables.theta), {"units": "deg",
-                                                               "long_name": "cam angle"}),
+        "cam_angle": (
+            "cam_angle",
+            np.rad2deg(tables.theta),
+            {"units": "deg", "long_name": "cam angle"},
+        ),
         "speed": ("speed", result.speeds_rpm, {"units": "rpm", "long_name": "engine speed"}),
         "lobe": ("lobe", lobes),
     }

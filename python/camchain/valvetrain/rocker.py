@@ -113,34 +113,45 @@ class RollerRocker:
         dc_dphi = _perp(self.roller_centre - self.pivot)
         return float(abs(ds_dphi / (n @ dc_dphi)))
 
-    def _tip_geometry(self) -> tuple[float, float]:
+    def tip_geometry(self) -> tuple[float, float]:
+        """(L_t, d0) of ``s(phi) = L_t (cos(d0 + phi) - cos d0)``."""
         a0 = self.tip_centre - self.pivot
         length = float(np.hypot(*a0))
         d0 = np.arctan2(a0[1], a0[0]) - np.arctan2(self.valve_axis[1], self.valve_axis[0])
         d0 = float(np.mod(d0 + np.pi, 2.0 * np.pi) - np.pi)
         return length, d0
 
+    def valve_lift(self, phi):
+        """s(phi): valve lift produced by rocker angle phi."""
+        length, d0 = self.tip_geometry()
+        return length * (np.cos(d0 + phi) - np.cos(d0))
+
     def _tip_rate(self, phi):
-        length, d0 = self._tip_geometry()
+        length, d0 = self.tip_geometry()
         return -length * np.sin(d0 + phi)
 
     def rocker_angle(self, s: np.ndarray) -> np.ndarray:
         """phi(s), closed-form inverse of the tip kinematics."""
-        length, d0 = self._tip_geometry()
+        length, d0 = self.tip_geometry()
         g = s / length + np.cos(d0)
         if np.any(np.abs(g) > 1.0):
             raise GeometryError("lift exceeds what the tip arm can produce")
         return np.sign(d0) * np.arccos(g) - d0
 
     def respond(
-        self, lift: LiftSamples, theta: np.ndarray, rotation: float, mass: float,
-        rate: float, preload_length: float,
+        self,
+        lift: LiftSamples,
+        theta: np.ndarray,
+        rotation: float,
+        mass: float,
+        rate: float,
+        preload_length: float,
     ) -> FollowerResponse:
         """Kinematics and force coefficients. ``mass``, ``rate``: valve side, all valves
         of this rocker together; ``preload_length`` x0 so the spring force is
         ``rate (x0 + s)``; ``rotation`` +1 for a counter-clockwise cam."""
         s, s1, s2 = lift.s, lift.ds, lift.d2s
-        length, d0 = self._tip_geometry()
+        length, d0 = self.tip_geometry()
         phi = self.rocker_angle(s)
         ds_dphi = -length * np.sin(d0 + phi)
         d2s_dphi2 = -length * np.cos(d0 + phi)

@@ -1,0 +1,176 @@
+"""Valve-train physics checks of DESIGN.md section 8 against closed forms and
+conservation laws (not against numbers this code produced)."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.interpolate import BPoly
+
+from camchain.valvetrain.analysis import (
+    analyse_camshaft,
+    cam_grid,
+    cam_speed,
+    camshaft_tables,
+    contact_force,
+)
+from camchain.valvetrain.checks import hertz_stress
+
+SPEEDS_RPM = [1000.0, 4000.0, 6000.0, 8000.0]
+
+
+def frictionless(cam):
+    lobes = tuple(
+        replace(lb, follower=replace(lb.follower, friction_coefficient=0.0)) for lb in cam.lobes
+    )
+    return replace(cam, bearing_friction=0.0, bearing_viscous=0.0, lobes=lobes)
+
+
+def all_cams(*engines):
+    return [frictionless(c) for e in engines for c in e.camshafts]
+
+
+def test_mean_torque_is_zero_without_friction(sc400, tw550):
+    # V and J are periodic, so A = V' and B = J'/2 have zero mean over a revolution.
+    for cam in all_cams(sc400, tw550):
+        r = analyse_camshaft(cam, SPEEDS_RPM)
+        scale = np.abs(r.torque).max()
+        assert np.all(np.abs(r.torque.mean(axis=1)) < 1e-12 * scale)
+
+
+def test_mean_torque_equals_friction_torque(sc400):
+    cam = sc400.camshafts[0]
+    r = analyse_camshaft(cam, SPEEDS_RPM)
+    np.testing.assert_allclose(r.torque.mean(axis=1), cam.bearing_friction, rtol=1e-12)
+
+
+def test_torque_is_exactly_a_plus_omega_squared_b(sc400, tw550):
+    for cam in all_cams(sc400, tw550):
+        r = analyse_camshaft(cam, SPEEDS_RPM)
+        omega = cam_speed(SPEEDS_RPM, cam.crank_to_cam_ratio)
+        # B from two speeds predicts every other speed exactly.
+        b = (r.torque[3] - r.torque[0]) / (omega[3] ** 2 - omega[0] ** 2)
+        a = r.torque[0] - omega[0] ** 2 * b
+        for k in range(len(omega)):
+            np.testing.assert_allclose(r.torque[k], a + omega[k] ** 2 * b, atol=1e-12 * 10)
+
+
+def test_power_balance_equals_contact_force_moment(sc400, tw550):
+    """T from energy (J'/2 w^2 + V') equals sum of Fc times its moment arm about the
+    cam centre, which comes from the envelope geometry (contact normal)."""
+    theta = cam_grid(1440)
+    for cam in all_cams(sc400, tw550):
+        tables = camshaft_tables(cam, theta)
+        for rpm in SPEEDS_RPM:
+            omega = cam_speed(rpm, cam.crank_to_cam_ratio)
+            t_energy = tables.spring_torque + omega**2 * tables.inertial_coefficient
+            t_contact = sum(
+                lobe.copies * contact_force(resp, omega)[0] * resp.moment_arm
+                for lobe, resp in zip(cam.lobes, tables.responses, strict=True)
+            )
+            np.testing.assert_allclose(t_contact, t_energy, atol=1e-9 * np.abs(t_energy).max())
+
+
+def test_flat_tappet_closed_form(tw550):
+    """T = (k (x0 + s) + m omega^2 s'') s' with s from scipy's Bernstein polynomial."""
+    cam = frictionless(tw550.camshafts[0])
+    theta = cam_grid(720)
+    omega = cam_speed(6000.0, cam.crank_to_cam_ratio)
+    expected = np.zeros_like(theta)
+    for lobe in cam.lobes:
+        bp = BPoly(lobe.lift.control_points[:, None], [0.0, lobe.lift.duration])
+        x = np.mod(theta - lobe.lift.start, 2 * np.pi)
+        inside = x <= lobe.lift.duration
+        s, s1, s2 = (
+            np.where(inside, bp.derivative(k)(np.minimum(x, lobe.lift.duration)), 0.0)
+            for k in range(3)
+        )
+        m = lobe.mass + lobe.follower.mass
+        expected += lobe.copies * (lobe.rate * (lobe.preload_length + s) + m * omega**2 * s2) * s1
+    r = analyse_camshaft(cam, [6000.0])
+    np.testing.assert_allclose(r.torque[0], expected, atol=1e-10 * np.abs(expected).max())
+
+
+def test_hertz_against_hand_calculation():
+    # 1000 N on a 10 mm convex cam radius against an 8 mm roller, 11 mm wide, steel:
+    # E* = 210e9 / (2 (1 - 0.3^2)) = 115.385 GPa, R = 1 / (1/10 + 1/8) mm = 4.4444 mm,
+    # p = sqrt(1000 * 115.385e9 / (pi * 0.011 * 4.4444e-3)) = 866.7 MPa.
+    e_star = 210e9 / (2 * (1 - 0.3**2))
+    p = hertz_stress(np.array([1000.0]), np.array([0.010]), 0.008, 0.011, e_star)
+    assert p[0] == pytest.approx(866.7e6, rel=2e-4)
+    # Flat face (r infinite) on a 5 mm cam radius, 10 mm wide, 500 N.
+    p = hertz_stress(np.array([500.0]), np.array([0.005]), np.inf, 0.010, e_star)
+    assert p[0] == pytest.approx(np.sqrt(500 * e_star / (np.pi * 0.010 * 0.005)), rel=1e-12)
+    # Contact lost: no stress.
+    assert hertz_stress(np.array([-5.0]), np.array([0.01]), 0.008, 0.011, e_star)[0] == 0.0
+
+
+def test_float_speed_is_where_contact_force_reaches_zero(sc400, tw550):
+    for cam in all_cams(sc400, tw550):
+        s = analyse_camshaft(cam, [1000.0]).summary
+        n_float = s.float_speed_rpm
+        for rpm, sign in ((0.999 * n_float, 1), (1.001 * n_float, -1)):
+            r = analyse_camshaft(cam, [rpm])
+            fmin = min(f.min() for f in r.contact_forces)
+            assert np.sign(fmin) == sign
+
+
+def test_profile_to_lift_round_trip_roller(sc400):
+    cam = frictionless(sc400.camshafts[0])
+    theta = cam_grid(4000)
+    tables = camshaft_tables(cam, theta)
+    for lobe, resp, lift in zip(cam.lobes, tables.responses, tables.lifts, strict=True):
+        recovered = follow_roller_back(lobe, resp.profile_x, resp.profile_y, theta[::40])
+        np.testing.assert_allclose(recovered, lift.s[::40], atol=2e-7)
+
+
+def test_profile_to_lift_round_trip_flat(tw550):
+    cam = tw550.camshafts[1]
+    theta = cam_grid(4000)
+    tables = camshaft_tables(cam, theta)
+    for lobe, resp, lift in zip(cam.lobes, tables.responses, tables.lifts, strict=True):
+        recovered = follow_flat_back(lobe, resp.profile_x, resp.profile_y, theta[::40])
+        np.testing.assert_allclose(recovered, lift.s[::40], atol=2e-7)
+
+
+def follow_flat_back(lobe, px, py, theta):
+    """Lift of a flat face pressed on the profile: the support function minus Rb."""
+    psi = 0.5 * np.pi - lobe.rotation * theta
+    support = np.max(np.outer(np.cos(psi), px) + np.outer(np.sin(psi), py), axis=1)
+    return support - lobe.follower.base_circle_radius
+
+
+def _distance_to_polyline(point, x, y):
+    ax, ay = x, y
+    bx, by = np.roll(x, -1), np.roll(y, -1)
+    dx, dy = bx - ax, by - ay
+    t = np.clip(((point[0] - ax) * dx + (point[1] - ay) * dy) / (dx * dx + dy * dy), 0, 1)
+    return np.min(np.hypot(ax + t * dx - point[0], ay + t * dy - point[1]))
+
+
+def follow_roller_back(lobe, px, py, theta):
+    """Rotate the profile to each cam angle and find the rocker angle at which the
+    roller just touches it (bisection), then the valve lift of that rocker angle."""
+    f = lobe.follower
+    phi_max = float(f.rocker_angle(np.array([lobe.lift.peak()[1] * 1.2]))[0])
+    out = []
+    for th in theta:
+        c, s = np.cos(lobe.rotation * th), np.sin(lobe.rotation * th)
+        wx, wy = c * px - s * py, s * px + c * py
+
+        def gap(phi, wx=wx, wy=wy):
+            cp, sp = np.cos(phi), np.sin(phi)
+            rel = f.roller_centre - f.pivot
+            centre = f.pivot + np.array([cp * rel[0] - sp * rel[1], sp * rel[0] + cp * rel[1]])
+            return _distance_to_polyline(centre, wx, wy) - f.roller_radius
+
+        lo, hi = 0.0, phi_max  # penetrating at lo (or touching), free at hi
+        if gap(lo) >= 0:
+            out.append(0.0)
+            continue
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if gap(mid) < 0 else (lo, mid)
+        phi = 0.5 * (lo + hi)
+        out.append(f.valve_lift(phi))
+    return np.array(out)
