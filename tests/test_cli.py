@@ -1,0 +1,83 @@
+"""The command-line contract of DESIGN.md 6.1 for the valve-train commands."""
+
+import json
+
+import numpy as np
+import pytest
+
+from camchain.cli import build_parser, main
+
+
+def test_torque_json_contract(capsys):
+    assert main(["torque", "sc400", "--rpm", "4000,6000,8000", "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    (cam,) = payload["camshafts"]
+    assert cam["name"] == "camshaft"
+    n = len(cam["cam_angle_deg"])
+    assert n == 720 and cam["speeds_rpm"] == [4000.0, 6000.0, 8000.0]
+    assert len(cam["torque_Nm"]) == 3 and all(len(t) == n for t in cam["torque_Nm"])
+    for key in ("rms_Nm", "peak1_Nm", "peak2_Nm", "hertz_max_MPa"):
+        assert len(cam[key]) == 3
+    assert cam["float_speed_rpm"] == pytest.approx(10106, rel=1e-3)
+    assert cam["friction_torque_Nm"] == pytest.approx([0.1] * 3)
+    names = [lobe["name"] for lobe in cam["lobes"]]
+    assert names == ["inlet", "exhaust"]
+    assert max(cam["lobes"][0]["lift_mm"]) == pytest.approx(8.5, rel=1e-6)
+    # The printed torque is the analysis torque: RMS from it agrees.
+    t = np.array(cam["torque_Nm"][1])
+    assert np.sqrt(np.mean((t - t.mean()) ** 2)) == pytest.approx(cam["rms_Nm"][1], rel=1e-12)
+
+
+def test_torque_table_and_outputs(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert main(["torque", "tw550", "--rpm", "1000,6000", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "camshaft 'inlet'" in text and "camshaft 'exhaust'" in text and "FAIL" not in text
+    names = {p.name for p in out.iterdir()}
+    for cam in ("inlet", "exhaust"):
+        for suffix in (
+            "_torque.csv",
+            "_lift.csv",
+            "_torque.png",
+            "_kinematics.png",
+            "_profile.png",
+            "_valvetrain.nc",
+        ):
+            assert cam + suffix in names
+    assert not [p for p in tmp_path.iterdir() if "partial" in p.name]
+    import xarray as xr
+
+    ds = xr.open_dataset(out / "inlet_valvetrain.nc", engine="h5netcdf")
+    assert ds["torque"].attrs["units"] == "N m"
+    assert ds["cam_angle"].attrs["units"] == "deg"
+    assert list(ds["speed"].values) == [1000.0, 6000.0]
+
+
+def test_failed_run_leaves_no_output(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = 'x'\n")
+    out = tmp_path / "res"
+    assert main(["torque", str(bad), "--out", str(out)]) == 2
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [[], ["torque"], ["show"], ["demo"]])
+def test_help_on_every_command(command, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([*command, "--help"])
+    assert exc.value.code == 0
+    assert "usage: camchain" in capsys.readouterr().out
+
+
+def test_every_subcommand_has_help():
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    for name, p in sub.choices.items():
+        assert p.format_help(), name
+
+
+def test_bad_rpm_list_exits_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["torque", "sc400", "--rpm", "4000,fast"])
+    assert exc.value.code == 2
+    assert "--rpm" in capsys.readouterr().err
