@@ -1,7 +1,22 @@
 //! camchain-core: the timing-drive solver of camchain, in pure Rust.
 //!
 //! The model (frozen, compiled from validated config) is kept apart from the
-//! mutable state, as MuJoCo separates `mjModel` and `mjData`.
+//! mutable state, as MuJoCo separates `mjModel` and `mjData`. One step is
+//! kinematics -> contact detection -> forces -> integration -> recording.
+
+pub mod assembly;
+pub mod data;
+pub mod evaluate;
+pub mod forces;
+pub mod geometry;
+pub mod integrate;
+pub mod model;
+pub mod record;
+pub mod simulation;
+
+pub use data::{Data, Status};
+pub use model::{Model, ModelError, ModelSpec};
+pub use simulation::Simulation;
 
 /// Version of the core crate, exposed to Python so a build can be identified.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

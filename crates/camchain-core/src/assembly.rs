@@ -1,0 +1,112 @@
+//! Getting a run started without a shock: static pre-load by dynamic
+//! relaxation (drivers held, heavy velocity damping) and the belt velocity
+//! field of a chain already running at the driver speed.
+
+use crate::data::{Data, Status};
+use crate::evaluate::evaluate;
+use crate::integrate::{prepare, step};
+use crate::model::{Model, SprocketMotion};
+
+/// Outcome of a relaxation.
+#[derive(Clone, Debug)]
+pub struct Relaxed {
+    pub steps: u64,
+    /// Largest link speed at the end [m/s].
+    pub max_speed: f64,
+    pub converged: bool,
+}
+
+/// Dynamic relaxation to the static equilibrium: drivers held still, every
+/// velocity damped by exp(-rate dt) per step. Stops when the largest link
+/// speed falls below `speed_tol` or after `max_steps`.
+pub fn relax(
+    m: &Model,
+    d: &mut Data,
+    dt: f64,
+    damping_rate: f64,
+    max_steps: u64,
+    speed_tol: f64,
+) -> Relaxed {
+    let hold = d.hold_drivers;
+    d.hold_drivers = true;
+    prepare(m, d);
+    let f = (-damping_rate * dt).exp();
+    let mut n = 0;
+    let mut max_speed = f64::INFINITY;
+    while n < max_steps {
+        if !step(m, d, dt) {
+            break;
+        }
+        n += 1;
+        for v in [&mut d.vx, &mut d.vy, &mut d.w] {
+            v.iter_mut().for_each(|x| *x *= f);
+        }
+        for v in [
+            &mut d.sp_omega,
+            &mut d.sp_slide_v,
+            &mut d.g_omega,
+            &mut d.pl_v,
+        ] {
+            v.iter_mut().for_each(|x| *x *= f);
+        }
+        if n.is_multiple_of(256) {
+            max_speed = (0..m.n_links)
+                .map(|i| (d.vx[i].powi(2) + d.vy[i].powi(2)).sqrt())
+                .fold(0.0, f64::max);
+            if max_speed < speed_tol {
+                break;
+            }
+        }
+    }
+    d.hold_drivers = hold;
+    d.steps = 0;
+    let converged = max_speed < speed_tol && d.status == Status::Running;
+    Relaxed {
+        steps: n,
+        max_speed,
+        converged,
+    }
+}
+
+/// Give every body the velocity of a chain running at the driver speed: links
+/// on a sprocket turn with it, links in a span move along their pitch line.
+pub fn set_belt_velocity(m: &Model, d: &mut Data) {
+    let driver = m.sprockets.iter().position(|s| s.is_driver());
+    let Some(k0) = driver else { return };
+    let SprocketMotion::Driver { omega, .. } = m.sprockets[k0].motion else {
+        unreachable!()
+    };
+    let v = omega * m.sprockets[k0].pitch_radius;
+    evaluate(m, d);
+    let tol = 0.25 * m.pitch;
+    for i in 0..m.n_links {
+        let mut on = None;
+        for (k, sp) in m.sprockets.iter().enumerate() {
+            let r = |p: [f64; 2]| {
+                ((p[0] - sp.centre[0]).powi(2) + (p[1] - sp.centre[1]).powi(2)).sqrt()
+            };
+            if (r(d.front[i]) - sp.pitch_radius).abs() < tol
+                && (r(d.rear[i]) - sp.pitch_radius).abs() < tol
+            {
+                on = Some(k);
+            }
+        }
+        match on {
+            Some(k) => {
+                let sp = &m.sprockets[k];
+                let w = m.sense * v / sp.pitch_radius;
+                d.vx[i] = -w * (d.y[i] - sp.centre[1]);
+                d.vy[i] = w * (d.x[i] - sp.centre[0]);
+                d.w[i] = w;
+            }
+            None => {
+                d.vx[i] = v * d.cs[i];
+                d.vy[i] = v * d.sn[i];
+                d.w[i] = 0.0;
+            }
+        }
+    }
+    for (k, sp) in m.sprockets.iter().enumerate() {
+        d.sp_omega[k] = m.sense * v / sp.pitch_radius;
+    }
+}

@@ -1,0 +1,114 @@
+//! Radial bushing at a pin joint: a spring with clearance, its edge smoothed
+//! over a band of half-width h so the force is C1 (no impulse in the
+//! integrator), plus radial damping once the pin bears. Its force is the chain
+//! tension of the joint.
+
+use crate::model::BushingSpec;
+
+/// Spring force [N] for a pin offset r [m].
+/// x = r - c; 0 for x <= -h, k (x + h)^2 / (4 h) inside the band, k x beyond.
+#[inline(always)]
+pub fn spring_force(b: &BushingSpec, r: f64) -> f64 {
+    let x = r - b.clearance;
+    let h = b.smoothing;
+    if x >= h {
+        b.stiffness * x
+    } else if x <= -h {
+        0.0
+    } else {
+        b.stiffness * (x + h) * (x + h) / (4.0 * h)
+    }
+}
+
+/// Share of the damping that acts (0 in free play, 1 once bearing).
+#[inline(always)]
+pub fn engagement(b: &BushingSpec, r: f64) -> f64 {
+    let x = r - b.clearance;
+    let h = b.smoothing;
+    if x >= h {
+        1.0
+    } else if x <= -h {
+        0.0
+    } else {
+        (x + h) / (2.0 * h)
+    }
+}
+
+/// Radial force [N], positive pulling the pins together: spring + damping at
+/// radial speed `r_dot`. May go slightly negative while a bearing pin recoils
+/// (a bushing is bilateral).
+#[inline(always)]
+pub fn radial_force(b: &BushingSpec, r: f64, r_dot: f64) -> f64 {
+    spring_force(b, r) + b.damping * engagement(b, r) * r_dot
+}
+
+/// Elastic energy [J] at offset r (the potential of `spring_force`).
+pub fn energy(b: &BushingSpec, r: f64) -> f64 {
+    let x = r - b.clearance;
+    let h = b.smoothing;
+    let k = b.stiffness;
+    if x >= h {
+        0.5 * k * x * x + k * h * h / 6.0
+    } else if x <= -h {
+        0.0
+    } else {
+        k * (x + h).powi(3) / (12.0 * h)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(h: f64) -> BushingSpec {
+        BushingSpec {
+            stiffness: 5e7,
+            clearance: 20e-6,
+            damping: 50.0,
+            smoothing: h,
+            rot_stiffness: 0.0,
+            rot_damping: 0.0,
+        }
+    }
+
+    #[test]
+    fn no_force_inside_the_clearance_linear_beyond() {
+        let b = spec(2e-6);
+        assert_eq!(spring_force(&b, 0.0), 0.0);
+        assert_eq!(spring_force(&b, 17e-6), 0.0);
+        assert!((spring_force(&b, 30e-6) - 5e7 * 10e-6).abs() < 1e-9);
+        assert_eq!(radial_force(&b, 10e-6, 1.0), 0.0, "no damping in free play");
+        assert!((radial_force(&b, 30e-6, 1.0) - (500.0 + 50.0)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn smoothing_band_is_continuous_in_force_and_slope() {
+        let b = spec(2e-6);
+        let eps = 1e-12;
+        for x in [b.clearance - 2e-6, b.clearance + 2e-6] {
+            let (lo, hi) = (spring_force(&b, x - eps), spring_force(&b, x + eps));
+            assert!((lo - hi).abs() < 1e-3);
+            let s_lo = (spring_force(&b, x - eps) - spring_force(&b, x - 2.0 * eps)) / eps;
+            let s_hi = (spring_force(&b, x + 2.0 * eps) - spring_force(&b, x + eps)) / eps;
+            assert!((s_lo - s_hi).abs() < 1e-3 * 5e7);
+        }
+    }
+
+    #[test]
+    fn energy_is_the_potential_of_the_force() {
+        let b = spec(2e-6);
+        let d = 1e-10;
+        for r in [19e-6, 20e-6, 21.5e-6, 30e-6] {
+            let f = (energy(&b, r + d) - energy(&b, r - d)) / (2.0 * d);
+            assert!((f - spring_force(&b, r)).abs() < 1e-3, "r={r}");
+        }
+    }
+
+    #[test]
+    fn zero_smoothing_is_a_sharp_clearance() {
+        let b = spec(0.0);
+        assert_eq!(spring_force(&b, 20e-6), 0.0);
+        assert!((spring_force(&b, 21e-6) - 50.0).abs() < 1e-9);
+        assert_eq!(engagement(&b, 19e-6), 0.0);
+    }
+}

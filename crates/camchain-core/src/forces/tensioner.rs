@@ -1,0 +1,67 @@
+//! Tensioner force laws. The plain spring-damper plunger is here; the
+//! hydraulic chamber (pressure state, check valve, leakage) is a later law of
+//! the same enum.
+
+use crate::model::TensionerLawSpec;
+
+/// Force pushing the plunger out [N] at extension x, speed v.
+#[inline]
+pub fn plunger_force(law: &TensionerLawSpec, x: f64, v: f64) -> f64 {
+    match law {
+        TensionerLawSpec::Spring { springs, damping } => {
+            let mut f = 0.0;
+            for s in springs {
+                f += (s.preload - s.rate * (x - s.x_ref)).max(0.0);
+            }
+            f - damping * v
+        }
+    }
+}
+
+/// Elastic energy of the springs at extension x, relative to where each
+/// spring would be unloaded [J].
+pub fn plunger_energy(law: &TensionerLawSpec, x: f64) -> f64 {
+    match law {
+        TensionerLawSpec::Spring { springs, .. } => springs
+            .iter()
+            .filter(|s| s.rate > 0.0)
+            .map(|s| {
+                let f = (s.preload - s.rate * (x - s.x_ref)).max(0.0);
+                0.5 * f * f / s.rate
+            })
+            .sum(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::PlungerSpringSpec;
+
+    #[test]
+    fn two_springs_add_and_never_pull() {
+        let law = TensionerLawSpec::Spring {
+            springs: vec![
+                PlungerSpringSpec {
+                    preload: 30.0,
+                    rate: 2000.0,
+                    x_ref: 0.006,
+                },
+                PlungerSpringSpec {
+                    preload: 10.0,
+                    rate: 800.0,
+                    x_ref: 0.006,
+                },
+            ],
+            damping: 0.0,
+        };
+        assert!((plunger_force(&law, 0.006, 0.0) - 40.0).abs() < 1e-12);
+        assert!((plunger_force(&law, 0.007, 0.0) - (28.0 + 9.2)).abs() < 1e-9);
+        // Far out both springs are slack.
+        assert_eq!(plunger_force(&law, 0.1, 0.0), 0.0);
+        let d = 1e-8;
+        let x = 0.0065;
+        let f = -(plunger_energy(&law, x + d) - plunger_energy(&law, x - d)) / (2.0 * d);
+        assert!((f - plunger_force(&law, x, 0.0)).abs() < 1e-4);
+    }
+}

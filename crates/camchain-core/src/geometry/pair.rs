@@ -1,0 +1,250 @@
+//! Contact pairs between straight segments, circles and arcs.
+
+use super::vec2::{add, dot, scale, sub};
+use super::Contact;
+
+/// A straight edge of a body: points `origin + t dir`, t in [t0, t1]; body
+/// material lies on the side opposite to the unit `normal`.
+#[derive(Clone, Copy, Debug)]
+pub struct Edge {
+    pub origin: [f64; 2],
+    pub dir: [f64; 2],
+    pub normal: [f64; 2],
+    pub t0: f64,
+    pub t1: f64,
+}
+
+impl Edge {
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> [f64; 2] {
+        add(self.origin, scale(self.dir, t))
+    }
+
+    /// Depth of point p below this edge, if p lies over the edge and at most max_depth deep.
+    #[inline(always)]
+    pub fn depth_of(&self, p: [f64; 2], max_depth: f64) -> Option<f64> {
+        let r = sub(p, self.origin);
+        let depth = -dot(r, self.normal);
+        if depth <= 0.0 || depth > max_depth {
+            return None;
+        }
+        let t = dot(r, self.dir);
+        if t < self.t0 || t > self.t1 {
+            return None;
+        }
+        Some(depth)
+    }
+}
+
+/// Edge of a link against an edge of another body: the end points of each
+/// segment tested against the other. Two nearly parallel overlapping segments
+/// give the two ends of their overlap, a discrete line load. Returns the
+/// number of contacts written to `out` (at most 4).
+#[inline]
+pub fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
+    let mut n = 0;
+    for t in [link.t0, link.t1] {
+        let p = link.at(t);
+        if let Some(depth) = body.depth_of(p, max_depth) {
+            out[n] = Contact {
+                point: p,
+                normal: body.normal,
+                depth,
+            };
+            n += 1;
+        }
+    }
+    for t in [body.t0, body.t1] {
+        let p = body.at(t);
+        if let Some(depth) = link.depth_of(p, max_depth) {
+            out[n] = Contact {
+                point: p,
+                normal: scale(link.normal, -1.0),
+                depth,
+            };
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Circle (radius r, centre c, on the link) against an edge of another body.
+/// The force acts through the circle centre (a free roller).
+#[inline]
+pub fn circle_edge(c: [f64; 2], r: f64, body: &Edge, max_depth: f64) -> Option<Contact> {
+    let rel = sub(c, body.origin);
+    let dist = dot(rel, body.normal);
+    let depth = r - dist;
+    if depth <= 0.0 || depth > max_depth {
+        return None;
+    }
+    let t = dot(rel, body.dir);
+    if t < body.t0 || t > body.t1 {
+        return None;
+    }
+    Some(Contact {
+        point: c,
+        normal: body.normal,
+        depth,
+    })
+}
+
+/// Circle (radius r, centre c, on the link) inside a concave arc of radius
+/// `seat_r` about `seat_c` (a roller in a tooth space); the arc spans the
+/// directions within `cos_half` of `mid_dir`.
+#[inline]
+pub fn circle_in_arc(
+    c: [f64; 2],
+    r: f64,
+    seat_c: [f64; 2],
+    seat_r: f64,
+    mid_dir: [f64; 2],
+    cos_half: f64,
+    max_depth: f64,
+) -> Option<Contact> {
+    let rel = sub(c, seat_c);
+    let d = dot(rel, rel).sqrt();
+    let depth = d + r - seat_r;
+    if depth <= 0.0 || depth > max_depth || d <= 0.0 {
+        return None;
+    }
+    if dot(rel, mid_dir) < d * cos_half {
+        return None;
+    }
+    Some(Contact {
+        point: c,
+        normal: scale(rel, -1.0 / d),
+        depth,
+    })
+}
+
+/// Point p (on the link) against a convex arc of radius `radius` about
+/// `centre`, material inside the circle; the arc spans directions within
+/// `cos_half` of `mid_dir`.
+#[inline]
+pub fn point_convex_arc(
+    p: [f64; 2],
+    centre: [f64; 2],
+    radius: f64,
+    mid_dir: [f64; 2],
+    cos_half: f64,
+    max_depth: f64,
+) -> Option<Contact> {
+    let rel = sub(p, centre);
+    let d2 = dot(rel, rel);
+    let r_in = radius - max_depth;
+    if d2 >= radius * radius || d2 <= r_in * r_in {
+        return None;
+    }
+    let d = d2.sqrt();
+    if dot(rel, mid_dir) < d * cos_half {
+        return None;
+    }
+    Some(Contact {
+        point: p,
+        normal: scale(rel, 1.0 / d),
+        depth: radius - d,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(y: f64) -> Edge {
+        // Body material below y, surface normal +y.
+        Edge {
+            origin: [0.0, y],
+            dir: [1.0, 0.0],
+            normal: [0.0, 1.0],
+            t0: -1.0,
+            t1: 1.0,
+        }
+    }
+
+    #[test]
+    fn parallel_overlapping_edges_give_the_two_ends_of_the_overlap() {
+        // Link edge on top of the body, sunk 1 um, material above, overlapping [0.5, 1].
+        let link = Edge {
+            origin: [0.5, -1e-6],
+            dir: [1.0, 0.0],
+            normal: [0.0, -1.0],
+            t0: 0.0,
+            t1: 2.0,
+        };
+        let mut out = [Contact::default(); 4];
+        let n = edge_edge(&link, &flat(0.0), 1e-3, &mut out);
+        assert_eq!(n, 2);
+        let xs: Vec<f64> = out[..n].iter().map(|c| c.point[0]).collect();
+        assert!(xs.iter().any(|&x| (x - 0.5).abs() < 1e-12));
+        assert!(xs.iter().any(|&x| (x - 1.0).abs() < 1e-12));
+        for c in &out[..n] {
+            assert!((c.depth - 1e-6).abs() < 1e-12);
+            assert!((c.normal[1] - 1.0).abs() < 1e-12, "pushes the link up");
+        }
+    }
+
+    #[test]
+    fn separated_edges_give_nothing() {
+        let link = Edge {
+            origin: [0.0, 1e-6],
+            dir: [1.0, 0.0],
+            normal: [0.0, -1.0],
+            t0: 0.0,
+            t1: 0.5,
+        };
+        let mut out = [Contact::default(); 4];
+        assert_eq!(edge_edge(&link, &flat(0.0), 1e-3, &mut out), 0);
+    }
+
+    #[test]
+    fn a_point_deeper_than_max_depth_is_the_far_side_and_ignored() {
+        assert!(flat(0.0).depth_of([0.0, -2e-3], 1e-3).is_none());
+        assert!(flat(0.0).depth_of([0.0, -0.5e-3], 1e-3).is_some());
+    }
+
+    #[test]
+    fn circle_on_edge_depth() {
+        let c = circle_edge([0.2, 0.9e-3], 1e-3, &flat(0.0), 1e-3).unwrap();
+        assert!((c.depth - 0.1e-3).abs() < 1e-12);
+        assert_eq!(c.point, [0.2, 0.9e-3]);
+    }
+
+    #[test]
+    fn roller_in_seat_is_pushed_towards_the_seat_centre() {
+        let c = circle_in_arc(
+            [0.0, -0.6e-3],
+            0.5e-3,
+            [0.0, 0.0],
+            1e-3,
+            [0.0, -1.0],
+            0.5,
+            1e-3,
+        )
+        .unwrap();
+        assert!((c.depth - 0.1e-3).abs() < 1e-12);
+        assert!((c.normal[1] - 1.0).abs() < 1e-12);
+        // Outside the seat angle: nothing.
+        assert!(circle_in_arc(
+            [0.6e-3, 0.0],
+            0.5e-3,
+            [0.0; 2],
+            1e-3,
+            [0.0, -1.0],
+            0.5,
+            1e-3
+        )
+        .is_none());
+    }
+
+    #[test]
+    fn point_on_convex_shoe() {
+        let c =
+            point_convex_arc([0.0, 0.5 - 1e-5], [0.0, 0.0], 0.5, [0.0, 1.0], 0.9, 1e-3).unwrap();
+        assert!((c.depth - 1e-5).abs() < 1e-12);
+        assert!((c.normal[1] - 1.0).abs() < 1e-12);
+        assert!(
+            point_convex_arc([0.5 - 1e-5, 0.0], [0.0; 2], 0.5, [0.0, 1.0], 0.9, 1e-3).is_none()
+        );
+    }
+}

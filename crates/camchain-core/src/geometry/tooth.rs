@@ -1,0 +1,258 @@
+//! Sprocket tooth shapes in the tooth frame: u radially out through the tooth
+//! (or tooth space) centre at the pin seat, w along the chain travel.
+//!
+//! Silent chain: one tooth per pitch, seated in the V formed by the front
+//! flank of one link and the rear flank of the next. With link flanks through
+//! the pins at `alpha` from the link normal, a seated link on a z-tooth
+//! sprocket leans by pi/z, so the tooth is a wedge with half-angle
+//! `beta = alpha - pi/z` whose (virtual) apex is the seated pin.
+//!
+//! Roller chain (ISO 606, simplified): a concave seating arc of radius
+//! `r_i = 0.505 d1 + 0.069 d1^(1/3)` (mm) about the seated pin over the seating
+//! angle `140 deg - 90 deg / z`, continued by straight flanks tangent to it.
+
+use std::f64::consts::PI;
+
+use super::pair::Edge;
+use super::vec2::{add, scale};
+use crate::model::LinkShape;
+
+#[derive(Clone, Debug)]
+pub enum ToothShape {
+    Silent {
+        /// Flank facing the link behind the pin (w < 0 side).
+        behind: Edge,
+        /// Flank facing the link ahead of the pin (w > 0 side).
+        ahead: Edge,
+    },
+    Roller {
+        seat_centre: [f64; 2],
+        seat_radius: f64,
+        cos_half_seat: f64,
+        behind: Edge,
+        ahead: Edge,
+    },
+}
+
+fn mirror(e: &Edge) -> Edge {
+    Edge {
+        origin: [e.origin[0], -e.origin[1]],
+        dir: [e.dir[0], -e.dir[1]],
+        normal: [e.normal[0], -e.normal[1]],
+        t0: e.t0,
+        t1: e.t1,
+    }
+}
+
+/// Map a tooth-frame edge to world coordinates.
+#[inline(always)]
+pub fn edge_to_world(e: &Edge, centre: [f64; 2], e_u: [f64; 2], e_w: [f64; 2]) -> Edge {
+    let map = |v: [f64; 2]| add(scale(e_u, v[0]), scale(e_w, v[1]));
+    Edge {
+        origin: add(centre, map(e.origin)),
+        dir: map(e.dir),
+        normal: map(e.normal),
+        t0: e.t0,
+        t1: e.t1,
+    }
+}
+
+impl ToothShape {
+    pub fn new(
+        link: &LinkShape,
+        pitch_radius: f64,
+        teeth: usize,
+        tip_depth: f64,
+        root_depth: f64,
+        backlash: f64,
+    ) -> Result<ToothShape, String> {
+        let z = teeth as f64;
+        match link {
+            LinkShape::Silent { flank_angle, .. } => {
+                let beta = flank_angle - PI / z;
+                if beta <= 0.05 {
+                    return Err(format!(
+                        "flank angle {:.1} deg too small for {teeth} teeth (tooth half-angle \
+                         alpha - 180/z = {:.1} deg)",
+                        flank_angle.to_degrees(),
+                        beta.to_degrees()
+                    ));
+                }
+                if root_depth <= tip_depth {
+                    return Err(format!(
+                        "root_depth = {root_depth} m must exceed tip_depth = {tip_depth} m"
+                    ));
+                }
+                let (sb, cb) = beta.sin_cos();
+                let normal = [sb, -cb];
+                let behind = Edge {
+                    origin: [pitch_radius - backlash * normal[0], -backlash * normal[1]],
+                    dir: [-cb, -sb],
+                    normal,
+                    t0: tip_depth / cb,
+                    t1: root_depth / cb,
+                };
+                Ok(ToothShape::Silent {
+                    ahead: mirror(&behind),
+                    behind,
+                })
+            }
+            LinkShape::Roller { roller_radius } => {
+                let d1_mm = 2.0 * roller_radius * 1e3;
+                let seat_radius = (0.505 * d1_mm + 0.069 * d1_mm.cbrt()) * 1e-3 + backlash;
+                let half_seat = (140.0 - 90.0 / z).to_radians() / 2.0;
+                let (s, c) = half_seat.sin_cos();
+                let seat_centre = [pitch_radius, 0.0];
+                let start = [pitch_radius - seat_radius * c, -seat_radius * s];
+                let flank_len = (pitch_radius + roller_radius - start[0]) / s;
+                let behind = Edge {
+                    origin: start,
+                    dir: [s, -c],
+                    normal: [c, s],
+                    t0: 0.0,
+                    t1: flank_len.max(0.0),
+                };
+                Ok(ToothShape::Roller {
+                    seat_centre,
+                    seat_radius,
+                    cos_half_seat: c,
+                    ahead: mirror(&behind),
+                    behind,
+                })
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::pair::edge_edge;
+    use crate::geometry::vec2::{dot, rotate};
+    use crate::geometry::Contact;
+
+    fn silent_link() -> LinkShape {
+        let a = 30f64.to_radians();
+        LinkShape::Silent {
+            flank_t_min: 0.3e-3,
+            flank_t_max: 4.0e-3,
+            flank_dir: [-a.sin(), a.cos()],
+            flank_normal: [a.cos(), a.sin()],
+            flank_angle: a,
+        }
+    }
+
+    /// Front flank of the link behind a seated pin at (R, 0), in the tooth frame.
+    fn seated_front_flank(shape: &LinkShape, z: usize, p: f64) -> Edge {
+        let LinkShape::Silent {
+            flank_t_min,
+            flank_t_max,
+            flank_dir,
+            flank_normal,
+            ..
+        } = shape
+        else {
+            unreachable!()
+        };
+        let r = p / (2.0 * (PI / z as f64).sin());
+        let h = PI / z as f64;
+        // Link axis e_x = (sin h, cos h), inward normal e_n = (-cos h, sin h).
+        let ex = [h.sin(), h.cos()];
+        let en = [-h.cos(), h.sin()];
+        let map = |v: [f64; 2]| add(scale(ex, v[0]), scale(en, v[1]));
+        Edge {
+            origin: [r, 0.0],
+            dir: map(*flank_dir),
+            normal: map(*flank_normal),
+            t0: *flank_t_min,
+            t1: *flank_t_max,
+        }
+    }
+
+    #[test]
+    fn seated_silent_link_flank_lies_on_the_tooth_flank() {
+        let shape = silent_link();
+        for z in [18, 24, 48] {
+            let p = 6.35e-3;
+            let r = p / (2.0 * (PI / z as f64).sin());
+            let tooth = ToothShape::new(&shape, r, z, 0.5e-3, 3.0e-3, 0.0).unwrap();
+            let ToothShape::Silent { behind, .. } = tooth else {
+                unreachable!()
+            };
+            let link = seated_front_flank(&shape, z, p);
+            // Same line, opposite normals: touching, no penetration.
+            assert!((dot(link.dir, behind.dir) - 1.0).abs() < 1e-12, "z={z}");
+            assert!((dot(link.normal, behind.normal) + 1.0).abs() < 1e-12);
+            let mut out = [Contact::default(); 4];
+            let mut apart = link;
+            apart.origin = add(link.origin, scale(behind.normal, 1e-9));
+            assert_eq!(edge_edge(&apart, &behind, 1e-3, &mut out), 0);
+            // Push the link 5 um into the tooth: two contacts, 5 um deep.
+            let mut sunk = link;
+            sunk.origin = add(link.origin, scale(behind.normal, -5e-6));
+            let n = edge_edge(&sunk, &behind, 1e-3, &mut out);
+            assert_eq!(n, 2, "z={z}");
+            for c in &out[..n] {
+                assert!((c.depth - 5e-6).abs() < 1e-10);
+            }
+        }
+    }
+
+    #[test]
+    fn backlash_opens_a_gap() {
+        let shape = silent_link();
+        let p = 6.35e-3;
+        let r = p / (2.0 * (PI / 24.0).sin());
+        let tooth = ToothShape::new(&shape, r, 24, 0.5e-3, 3.0e-3, 20e-6).unwrap();
+        let ToothShape::Silent { behind, .. } = tooth else {
+            unreachable!()
+        };
+        let link = seated_front_flank(&shape, 24, p);
+        let mut sunk = link;
+        sunk.origin = add(link.origin, scale(behind.normal, -15e-6));
+        let mut out = [Contact::default(); 4];
+        assert_eq!(edge_edge(&sunk, &behind, 1e-3, &mut out), 0);
+        sunk.origin = add(link.origin, scale(behind.normal, -25e-6));
+        let n = edge_edge(&sunk, &behind, 1e-3, &mut out);
+        assert!(n > 0);
+        assert!((out[0].depth - 5e-6).abs() < 1e-10);
+    }
+
+    #[test]
+    fn flank_angle_too_small_for_the_tooth_count_is_an_error() {
+        let a = 5f64.to_radians();
+        let shape = LinkShape::Silent {
+            flank_t_min: 0.0,
+            flank_t_max: 1e-3,
+            flank_dir: [-a.sin(), a.cos()],
+            flank_normal: [a.cos(), a.sin()],
+            flank_angle: a,
+        };
+        assert!(ToothShape::new(&shape, 0.02, 12, 0.5e-3, 3e-3, 0.0).is_err());
+    }
+
+    #[test]
+    fn roller_seat_follows_iso606() {
+        let shape = LinkShape::Roller {
+            roller_radius: 3.9675e-3,
+        };
+        let tooth = ToothShape::new(&shape, 0.05, 20, 0.0, 3e-3, 0.0).unwrap();
+        let ToothShape::Roller {
+            seat_radius,
+            behind,
+            ahead,
+            ..
+        } = tooth
+        else {
+            unreachable!()
+        };
+        // 08B roller d1 = 7.935 mm: r_i = 0.505 d1 + 0.069 d1^(1/3) = 4.145 mm.
+        assert!((seat_radius - 4.1448e-3).abs() < 1e-6);
+        // Flanks start on the seat circle and are tangent to it.
+        let rel = [behind.origin[0] - 0.05, behind.origin[1]];
+        assert!((dot(rel, rel).sqrt() - seat_radius).abs() < 1e-12);
+        assert!(dot(rel, behind.dir).abs() < 1e-12);
+        let m = rotate(ahead.dir, 1.0, 0.0);
+        assert!((m[1] + behind.dir[1]).abs() < 1e-15);
+    }
+}

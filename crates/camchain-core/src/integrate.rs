@@ -1,0 +1,201 @@
+//! Explicit symplectic integration (velocity Verlet, kick-drift-kick) with one
+//! force evaluation per step, the step rule, and the divergence check.
+//!
+//! Velocity Verlet is symplectic for the conservative part of the forces, so
+//! an undamped model shows no secular energy drift, only a bounded O(dt^2)
+//! wobble; damping forces use the half-step velocity.
+//!
+//! Step rule: the highest undamped angular frequency is bounded by
+//!     omega_max^2 = max(links: (4 k_b + 2 k_c) / m_pin,  plungers: (k_c + k_s) / m_pl)
+//! where k_b is the bushing stiffness (4 k_b/m is the top mode of a chain of
+//! equal masses on springs), k_c the tangent contact stiffness (two contact
+//! points per link) and m_pin the link mass seen at a pin transverse to the
+//! link, 1/m_pin = 1/m + (p/2)^2/I. Verlet is stable for omega dt < 2, so
+//!     dt = safety * 2 / omega_max,  safety = DEFAULT_SAFETY unless given.
+//! Guides are left out of the bound: their contacts share the load of many
+//! links, which move with them.
+
+use crate::data::{Data, Status};
+use crate::evaluate::{evaluate, WHERE_GUIDE, WHERE_PLUNGER, WHERE_TOOTH};
+use crate::forces::drive::driver_motion;
+use crate::model::{Model, SprocketMotion, TensionerLawSpec, DIVERGED_STRETCH_PER_PITCH};
+
+/// Fraction of the stability limit used by default. Chosen so that the tension
+/// peaks and RMS converge (change < 2 % when the step halves) on the tw550 drive.
+pub const DEFAULT_SAFETY: f64 = 0.5;
+
+/// The step the solver uses and why.
+#[derive(Clone, Debug)]
+pub struct StepRule {
+    pub omega_max: f64,
+    /// Stability limit 2 / omega_max [s].
+    pub dt_limit: f64,
+    /// Which element sets omega_max.
+    pub limiting: String,
+}
+
+pub fn step_rule(m: &Model) -> StepRule {
+    let kb = m.bushing.stiffness;
+    let kc = m
+        .tooth_contact
+        .linear_stiffness()
+        .max(m.guide_contact.linear_stiffness());
+    let mp = m.link_pin_mass();
+    let mut omega2 = (4.0 * kb + 2.0 * kc) / mp;
+    let mut limiting = format!(
+        "link pins: (4 k_bushing + 2 k_contact) / m_pin = (4 * {kb:.3e} + 2 * {kc:.3e}) N/m / {mp:.3e} kg"
+    );
+    for t in &m.tensioners {
+        let ks: f64 = match &t.law {
+            TensionerLawSpec::Spring { springs, .. } => springs.iter().map(|s| s.rate).sum(),
+        };
+        let w2 = (m.plunger_contact.linear_stiffness() + ks) / t.mass;
+        if w2 > omega2 {
+            omega2 = w2;
+            limiting = format!("tensioner '{}' plunger on its pad", t.name);
+        }
+    }
+    let omega_max = omega2.sqrt();
+    StepRule {
+        omega_max,
+        dt_limit: 2.0 / omega_max,
+        limiting,
+    }
+}
+
+/// Set the driver angles and speeds for time t (or hold them).
+fn drive(m: &Model, d: &mut Data, t: f64) {
+    for (k, sp) in m.sprockets.iter().enumerate() {
+        if let SprocketMotion::Driver { omega, harmonics } = &sp.motion {
+            if d.hold_drivers {
+                d.sp_omega[k] = 0.0;
+            } else {
+                let (a, w) =
+                    driver_motion(*omega, harmonics, m.sense, m.initial.sprocket_angle[k], t);
+                d.sp_angle[k] = a;
+                d.sp_omega[k] = w;
+            }
+        }
+    }
+}
+
+/// Bring forces in line with the state (before the first step).
+pub fn prepare(m: &Model, d: &mut Data) {
+    drive(m, d, d.time);
+    evaluate(m, d);
+}
+
+fn kick(m: &Model, d: &mut Data, h: f64) {
+    let hm = h / m.link_mass;
+    let hi = h / m.link_inertia;
+    for i in 0..m.n_links {
+        d.vx[i] += hm * d.fx[i];
+        d.vy[i] += hm * d.fy[i];
+        d.w[i] += hi * d.tq[i];
+    }
+    for (k, sp) in m.sprockets.iter().enumerate() {
+        if !sp.is_driver() {
+            d.sp_omega[k] += h * d.sp_alpha[k];
+        }
+        if sp.slider.is_some() {
+            d.sp_slide_v[k] += h * d.sp_slide_a[k];
+        }
+    }
+    for g in 0..m.guides.len() {
+        d.g_omega[g] += h * d.g_alpha[g];
+    }
+    for t in 0..m.tensioners.len() {
+        d.pl_v[t] += h * d.pl_a[t];
+    }
+}
+
+fn drift(m: &Model, d: &mut Data, dt: f64) {
+    for i in 0..m.n_links {
+        d.x[i] += dt * d.vx[i];
+        d.y[i] += dt * d.vy[i];
+        d.phi[i] += dt * d.w[i];
+    }
+    for (k, sp) in m.sprockets.iter().enumerate() {
+        if !sp.is_driver() {
+            d.sp_angle[k] += dt * d.sp_omega[k];
+        }
+        if sp.slider.is_some() {
+            d.sp_slide[k] += dt * d.sp_slide_v[k];
+        }
+    }
+    for g in 0..m.guides.len() {
+        d.g_angle[g] += dt * d.g_omega[g];
+    }
+    for t in 0..m.tensioners.len() {
+        d.pl_x[t] += dt * d.pl_v[t];
+    }
+}
+
+/// One step of size dt. Requires forces evaluated at the current state
+/// (`prepare`). Returns false (and sets `d.status`) if the run diverged.
+pub fn step(m: &Model, d: &mut Data, dt: f64) -> bool {
+    let h = 0.5 * dt;
+    kick(m, d, h);
+    drift(m, d, dt);
+    if !d.hold_drivers {
+        d.time += dt;
+    }
+    d.steps += 1;
+    drive(m, d, d.time);
+    evaluate(m, d);
+    kick(m, d, h);
+    check(m, d)
+}
+
+fn check(m: &Model, d: &mut Data) -> bool {
+    let t = d.time;
+    if d.max_stretch > DIVERGED_STRETCH_PER_PITCH * m.pitch || !d.max_stretch.is_finite() {
+        d.status = Status::Diverged {
+            time: t,
+            element: format!("bushing at joint {}", d.max_stretch_joint),
+            detail: format!(
+                "pin offset beyond clearance {:.4e} m exceeds {} pitch: the step is too large \
+                 for the stiffness, or the chain is overloaded",
+                d.max_stretch, DIVERGED_STRETCH_PER_PITCH
+            ),
+        };
+        return false;
+    }
+    let limit = |law: &crate::forces::contact::ContactLaw| 0.9 * law.max_depth;
+    let (kind, body, link) = d.max_depth_where;
+    let over = match kind {
+        WHERE_TOOTH => d.max_depth > limit(&m.tooth_contact),
+        WHERE_GUIDE => d.max_depth > limit(&m.guide_contact),
+        WHERE_PLUNGER => d.max_depth > limit(&m.plunger_contact),
+        _ => false,
+    };
+    if over {
+        let element = match kind {
+            WHERE_TOOTH => format!("link {link} on sprocket '{}'", m.sprockets[body].name),
+            WHERE_GUIDE => format!("link {link} on guide '{}'", m.guides[body].name),
+            _ => format!("plunger of tensioner '{}'", m.tensioners[body].name),
+        };
+        d.status = Status::Diverged {
+            time: t,
+            element,
+            detail: format!(
+                "contact penetration {:.4e} m reaches the detection depth: the contact \
+                 is passing through",
+                d.max_depth
+            ),
+        };
+        return false;
+    }
+    if d.steps.is_multiple_of(64) {
+        let bad = (0..m.n_links).find(|&i| !(d.vx[i].is_finite() && d.w[i].is_finite()));
+        if let Some(i) = bad {
+            d.status = Status::Diverged {
+                time: t,
+                element: format!("link {i}"),
+                detail: "velocity is not finite".into(),
+            };
+            return false;
+        }
+    }
+    true
+}

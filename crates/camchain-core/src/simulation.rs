@@ -1,0 +1,125 @@
+//! A model, its state, the step it uses and what it records: the object the
+//! Python binding drives.
+
+use crate::assembly::{relax, set_belt_velocity, Relaxed};
+use crate::data::{Data, Status};
+use crate::integrate::{prepare, step, step_rule, StepRule, DEFAULT_SAFETY};
+use crate::model::Model;
+use crate::record::Recorder;
+
+pub struct Simulation {
+    pub model: Model,
+    pub data: Data,
+    pub recorder: Recorder,
+    pub rule: StepRule,
+    pub dt: f64,
+    /// Why this step: the rule or the user.
+    pub dt_reason: String,
+    prepared: bool,
+}
+
+impl Simulation {
+    /// `dt`: a user step (overrides the rule); otherwise `safety` (default
+    /// DEFAULT_SAFETY) times the stability limit of the step rule.
+    pub fn new(model: Model, dt: Option<f64>, safety: Option<f64>) -> Simulation {
+        let rule = step_rule(&model);
+        let safety = safety.unwrap_or(DEFAULT_SAFETY);
+        let (dt, dt_reason) = match dt {
+            Some(dt) => (
+                dt,
+                format!(
+                    "user step {dt:.4e} s ({:.2} of the stability limit {:.4e} s)",
+                    dt / rule.dt_limit,
+                    rule.dt_limit
+                ),
+            ),
+            None => (
+                safety * rule.dt_limit,
+                format!(
+                    "{safety} x stability limit 2/omega_max = {:.4e} s, omega_max = {:.4e} rad/s \
+                     from {}",
+                    rule.dt_limit, rule.omega_max, rule.limiting
+                ),
+            ),
+        };
+        let data = Data::new(&model);
+        Simulation {
+            model,
+            data,
+            recorder: Recorder::new(1, 0.0),
+            rule,
+            dt,
+            dt_reason,
+            prepared: false,
+        }
+    }
+
+    pub fn set_recording(&mut self, every: u64, start_time: f64) {
+        self.recorder = Recorder::new(every, start_time);
+    }
+
+    pub fn relax(&mut self, damping_rate: f64, max_steps: u64, speed_tol: f64) -> Relaxed {
+        let r = relax(
+            &self.model,
+            &mut self.data,
+            self.dt,
+            damping_rate,
+            max_steps,
+            speed_tol,
+        );
+        self.prepared = false;
+        r
+    }
+
+    pub fn set_belt_velocity(&mut self) {
+        set_belt_velocity(&self.model, &mut self.data);
+        self.prepared = false;
+    }
+
+    /// Run up to n steps; stops early if the run diverges. Returns steps taken.
+    pub fn run(&mut self, n: u64) -> u64 {
+        if self.data.status != Status::Running {
+            return 0;
+        }
+        if !self.prepared {
+            prepare(&self.model, &mut self.data);
+            self.prepared = true;
+        }
+        for k in 0..n {
+            let ok = step(&self.model, &mut self.data, self.dt);
+            if !ok {
+                return k;
+            }
+            self.recorder.after_step(&self.model, &self.data);
+        }
+        n
+    }
+
+    /// Total energy: kinetic + bushing + gravity of the links + plunger springs [J].
+    /// Contact energy is left out (the energy test runs without contacts).
+    pub fn energy(&self) -> f64 {
+        let m = &self.model;
+        let d = &self.data;
+        let mut e = d.kinetic_energy(m);
+        let hp = m.half_pitch;
+        let pin = |i: usize, s: f64| {
+            let (sn, cs) = d.phi[i].sin_cos();
+            [d.x[i] + s * hp * cs, d.y[i] + s * hp * sn]
+        };
+        let n = m.n_links;
+        let first = if m.closed { 0 } else { 1 };
+        for b in first..n {
+            let a = if b == 0 { n - 1 } else { b - 1 };
+            let (pa, pb) = (pin(a, 1.0), pin(b, -1.0));
+            let r = ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2)).sqrt();
+            e += crate::forces::bushing::energy(&m.bushing, r);
+        }
+        for i in 0..n {
+            e -= m.link_mass * (m.gravity[0] * d.x[i] + m.gravity[1] * d.y[i]);
+        }
+        for (t, ten) in m.tensioners.iter().enumerate() {
+            e += crate::forces::tensioner::plunger_energy(&ten.law, d.pl_x[t]);
+        }
+        e
+    }
+}
