@@ -111,7 +111,10 @@ def test_float_speed_is_where_contact_force_reaches_zero(sc400, tw550):
         n_float = s.float_speed_rpm
         for rpm, sign in ((0.999 * n_float, 1), (1.001 * n_float, -1)):
             r = analyse_camshaft(cam, [rpm])
-            fmin = min(f.min() for f in r.contact_forces)
+            fmin = min(  # while the valve is open: on the base circle the seat carries it
+                f[0, lift.loaded].min()
+                for f, lift in zip(r.contact_forces, r.tables.lifts, strict=True)
+            )
             assert np.sign(fmin) == sign
 
 
@@ -174,3 +177,37 @@ def follow_roller_back(lobe, px, py, theta):
         phi = 0.5 * (lo + hi)
         out.append(f.valve_lift(phi))
     return np.array(out)
+
+
+def with_ramps(cam, height=0.2e-3, duration=0.349):  # 20 cam deg
+    lobes = tuple(
+        replace(lb, lift=replace(lb.lift, ramp_height=height, ramp_duration=duration))
+        for lb in cam.lobes
+    )
+    return replace(cam, lobes=lobes)
+
+
+def test_lash_ramps_keep_conservation_and_geometry(sc400, tw550):
+    """With lash ramps the follower travels r more than the valve: energy balance,
+    zero mean torque and the profile round trip (to s + r) all still hold."""
+    theta = cam_grid(4000)
+    for cam in (with_ramps(frictionless(c)) for c in (*sc400.camshafts, *tw550.camshafts)):
+        tables = camshaft_tables(cam, theta)
+        omega = cam_speed(7000.0, cam.crank_to_cam_ratio)
+        t_energy = tables.spring_torque + omega**2 * tables.inertial_coefficient
+        t_contact = sum(
+            lobe.copies * contact_force(resp, omega)[0] * resp.moment_arm
+            for lobe, resp in zip(cam.lobes, tables.responses, strict=True)
+        )
+        np.testing.assert_allclose(t_contact, t_energy, atol=1e-9 * np.abs(t_energy).max())
+        # Ramps are C2 where they meet the base circle, so the periodic rectangle rule
+        # integrates the exact derivative J' to O(h^3), not to round-off.
+        assert abs(t_energy.mean()) < 1e-9 * np.abs(t_energy).max()
+        lobe, resp, lift = cam.lobes[0], tables.responses[0], tables.lifts[0]
+        r, r1, _ = lift.ramp
+        assert r.max() == pytest.approx(0.2e-3, rel=1e-12)
+        assert np.all(r[lift.loaded] == 0.2e-3)  # lash closed through the valve event
+        assert np.abs(np.diff(r)).max() < 0.2e-3 * 0.02  # continuous at this grid
+        back = follow_roller_back if hasattr(lobe.follower, "pivot") else follow_flat_back
+        recovered = back(lobe, resp.profile_x, resp.profile_y, theta[::40])
+        np.testing.assert_allclose(recovered, (lift.s + r)[::40], atol=2e-7)

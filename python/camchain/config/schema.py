@@ -66,6 +66,14 @@ class TableLiftConfig(StrictModel):
     degree: Annotated[int, Field(ge=8, le=40)] = 16
 
 
+class RampConfig(StrictModel):
+    """Lash ramps: the follower takes up ``height`` (the lash) over ``duration_crank``
+    before the valve event and gives it back after, starting and ending at rest."""
+
+    height: Annotated[Length, Positive]
+    duration_crank: Annotated[Angle, Positive]
+
+
 class ValveConfig(StrictModel):
     count: PositiveInt = 1
     mass: Annotated[Mass, Positive]  # valve + retainer + keepers + 1/3 spring, per valve
@@ -107,6 +115,7 @@ class LobeConfig(StrictModel):
     copies: PositiveInt = 1  # identical lobes side by side at the same phase
     max_lift_timing_crank: Angle  # ATDC for inlet, BTDC for exhaust (gas-exchange TDC)
     lift: Annotated[BezierLiftConfig | TableLiftConfig, Field(discriminator="law")]
+    ramp: RampConfig | None = None
     valve: ValveConfig
     follower: Annotated[RollerRockerConfig | BucketTappetConfig, Field(discriminator="type")]
 

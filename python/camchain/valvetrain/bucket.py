@@ -39,31 +39,33 @@ class BucketTappet:
         preload_length: float,
     ) -> FollowerResponse:
         s, s1, s2 = lift.s, lift.ds, lift.d2s
-        moving = mass + self.mass
-        support = self.base_circle_radius + s
+        # The tappet follows the cam through the lash ramps; the valve only in the event.
+        sf, sf1, sf2 = lift.follower_travel()
+        spring = np.where(lift.loaded, rate * (preload_length + s), 0.0)
+        support = self.base_circle_radius + sf
         # Follower along +y of the cam frame at theta = 0; the cam turns under it.
         psi = 0.5 * np.pi - rotation * theta
-        dsupport = -rotation * s1
+        dsupport = -rotation * sf1
         x = support * np.cos(psi) - dsupport * np.sin(psi)
         y = support * np.sin(psi) + dsupport * np.cos(psi)
         return FollowerResponse(
-            inertia=moving * s1**2,
-            inertia_slope=2.0 * moving * s1 * s2,
+            inertia=mass * s1**2 + self.mass * sf1**2,
+            inertia_slope=2.0 * (mass * s1 * s2 + self.mass * sf1 * sf2),
             spring_torque=rate * (preload_length + s) * s1,
-            force_static=rate * (preload_length + s),
-            force_inertial=moving * s2,
-            moment_arm=s1,
+            force_static=spring,
+            force_inertial=mass * s2 + self.mass * sf2,
+            moment_arm=sf1,
             friction_arm=support,
             profile_x=x,
             profile_y=y,
-            profile_radius=self.base_circle_radius + s + s2,
+            profile_radius=support + sf2,
             follower_radius=np.inf,
             contact_width=self.lobe_width,
             pressure_angle=None,
-            face_excursion=rotation * s1 - self.offset,
+            face_excursion=rotation * sf1 - self.offset,
             face_limit=self.face_limit,
             rocker_angle=None,
-            tip_force_static=rate * (preload_length + s),
+            tip_force_static=spring,
             tip_force_inertial=mass * s2,
             pivot_static=None,
             pivot_inertial=None,

@@ -120,7 +120,16 @@ def _lift_law(cfg: LobeConfig, ratio: float, peak_cam: float, base: Path | None)
             "(zero lift, velocity, acceleration and jerk at the event ends)"
         )
     u_peak, _ = peak_parameter(points)
-    return BezierLift(points, float(np.mod(peak_cam - u_peak * duration, TWO_PI)), duration)
+    start = float(np.mod(peak_cam - u_peak * duration, TWO_PI))
+    if cfg.ramp is None:
+        return BezierLift(points, start, duration)
+    ramp = cfg.ramp.duration_crank / ratio
+    if duration + 2 * ramp >= TWO_PI:
+        raise ConfigError(
+            f"('{cfg.name}').ramp.duration_crank = {np.rad2deg(cfg.ramp.duration_crank):.1f} deg: "
+            f"event plus two ramps must be shorter than {np.rad2deg(TWO_PI * ratio):.0f} crank deg"
+        )
+    return BezierLift(points, start, duration, cfg.ramp.height, ramp)
 
 
 def _follower(cfg: LobeConfig, cam: CamshaftConfig, max_lift: float):

@@ -10,7 +10,7 @@ every lobe carries one kind of lift law and the optimiser can start from it.
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 
@@ -82,12 +82,26 @@ def peak_parameter(control_points: np.ndarray) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class LiftSamples:
-    """Lift and its derivatives with respect to cam angle on a grid (SI: m, m/rad^k)."""
+    """Valve lift and its derivatives with respect to cam angle on a grid (SI: m,
+    m/rad^k); ``ramp`` the follower travel that takes up the lash (r, r', r''), zero
+    without ramps; ``loaded`` where the valve is off its seat, so that the spring
+    load reaches the follower (on the base circle the seat carries it)."""
 
     s: np.ndarray
     ds: np.ndarray
     d2s: np.ndarray
     d3s: np.ndarray
+    ramp: tuple[np.ndarray, np.ndarray, np.ndarray]
+    loaded: np.ndarray
+
+    def follower_travel(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Lift seen by the follower: valve lift plus lash ramp, and two derivatives."""
+        r, r1, r2 = self.ramp
+        return self.s + r, self.ds + r1, self.d2s + r2
+
+
+# A lash ramp: C2 at both ends (starts and ends at rest), near-constant velocity between.
+RAMP_SHAPE = np.array([0, 0, 0, 1, 2, 3, 4, 4, 4]) / 4.0
 
 
 @dataclass(frozen=True)
@@ -98,6 +112,8 @@ class BezierLift:
     control_points: np.ndarray
     start: float
     duration: float
+    ramp_height: float = 0.0  # lash taken up before the event and given back after, m
+    ramp_duration: float = 0.0  # of each ramp, cam rad
 
     @property
     def degree(self) -> int:
@@ -120,7 +136,26 @@ class BezierLift:
         return tuple(mats)
 
     def sample(self, theta: np.ndarray) -> LiftSamples:
-        return LiftSamples(*(m @ self.control_points for m in self.basis(theta)))
+        values = [m @ self.control_points for m in self.basis(theta)]
+        _, loaded = self.event_parameter(theta)
+        return LiftSamples(*values, ramp=self.ramp(theta), loaded=loaded)
+
+    def ramp(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Lash ramp travel r and its first two cam-angle derivatives."""
+        theta = np.asarray(theta, dtype=float)
+        r = [np.zeros_like(theta) for _ in range(3)]
+        if self.ramp_height == 0.0:
+            return tuple(r)
+        h, d = self.ramp_height, self.ramp_duration
+        degree = len(RAMP_SHAPE) - 1
+        x = np.mod(theta - self.start + d, TWO_PI)  # 0 at the opening-ramp start
+        r[0][(x >= d) & (x <= d + self.duration)] = h
+        for direction, t in ((1.0, x / d), (-1.0, (x - d - self.duration) / d)):
+            on = (t >= 0.0) & (t <= 1.0)
+            tt = t[on] if direction > 0 else 1.0 - t[on]
+            for k in range(3):
+                r[k][on] = derivative_basis(degree, tt, k) @ RAMP_SHAPE * h * (direction / d) ** k
+        return tuple(r)
 
     def peak(self) -> tuple[float, float]:
         """(cam angle, lift) of maximum lift."""
@@ -128,7 +163,7 @@ class BezierLift:
         return float(np.mod(self.start + u * self.duration, TWO_PI)), s
 
     def with_control_points(self, control_points: np.ndarray) -> BezierLift:
-        return BezierLift(np.asarray(control_points, dtype=float), self.start, self.duration)
+        return replace(self, control_points=np.asarray(control_points, dtype=float))
 
 
 def fit_bezier(u: np.ndarray, lift: np.ndarray, degree: int) -> np.ndarray:

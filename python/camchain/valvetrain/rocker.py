@@ -151,12 +151,14 @@ class RollerRocker:
         of this rocker together; ``preload_length`` x0 so the spring force is
         ``rate (x0 + s)``; ``rotation`` +1 for a counter-clockwise cam."""
         s, s1, s2 = lift.s, lift.ds, lift.d2s
+        # The rocker follows the cam through the lash ramps; the valve only in the event.
+        sf, sf1, sf2 = lift.follower_travel()
         length, d0 = self.tip_geometry()
-        phi = self.rocker_angle(s)
+        phi = self.rocker_angle(sf)
         ds_dphi = -length * np.sin(d0 + phi)
         d2s_dphi2 = -length * np.cos(d0 + phi)
-        phi1 = s1 / ds_dphi
-        phi2 = (s2 - d2s_dphi2 * phi1**2) / ds_dphi
+        phi1 = sf1 / ds_dphi
+        phi2 = (sf2 - d2s_dphi2 * phi1**2) / ds_dphi
 
         c_rel = _rotate(self.roller_centre - self.pivot, phi)  # (2, N)
         c = self.pivot[:, None] + c_rel
@@ -175,11 +177,10 @@ class RollerRocker:
         cam_x, cam_y = _rotate(contact, -rotation * theta)
 
         transmission = np.sum(normal * dc_dphi, axis=0)  # n . dC/dphi
-        force_static = rate * (preload_length + s) * ds_dphi / transmission
-        force_inertial = (mass * s2 * ds_dphi + self.inertia * phi2) / transmission
-
-        tip_static = rate * (preload_length + s)
+        tip_static = np.where(lift.loaded, rate * (preload_length + s), 0.0)
         tip_inertial = mass * s2
+        force_static = tip_static * ds_dphi / transmission
+        force_inertial = (tip_inertial * ds_dphi + self.inertia * phi2) / transmission
         # Rocker force balance: pivot + cam contact + valve tip = rocker mass x accel.
         g_rel = _rotate(self.mass_centre - self.pivot, phi)
         accel = _perp(g_rel) * phi2 - g_rel * phi1**2  # per omega^2
