@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass, replace
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -125,15 +125,11 @@ class BezierLift:
         return u, u <= 1.0
 
     def basis(self, theta: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Matrices mapping control points to s, s', s'', s''' (cam-angle derivatives)
-        on the grid ``theta``; zero outside the event. The lift is linear in them."""
-        u, inside = self.event_parameter(theta)
-        mats = []
-        for k in range(4):
-            m = np.zeros((len(u), self.degree + 1))
-            m[inside] = derivative_basis(self.degree, u[inside], k) / self.duration**k
-            mats.append(m)
-        return tuple(mats)
+        """Matrices mapping control points to s and its first three cam-angle
+        derivatives on the grid ``theta``; zero outside the event. The lift is linear
+        in them. Cached (read-only): a design loop asks for the same grid every time."""
+        theta = np.ascontiguousarray(theta, dtype=float)
+        return _event_basis((self.degree, self.start, self.duration, theta.tobytes()))
 
     def sample(self, theta: np.ndarray) -> LiftSamples:
         values = [m @ self.control_points for m in self.basis(theta)]
@@ -164,6 +160,20 @@ class BezierLift:
 
     def with_control_points(self, control_points: np.ndarray) -> BezierLift:
         return replace(self, control_points=np.asarray(control_points, dtype=float))
+
+
+@lru_cache(maxsize=64)
+def _event_basis(key: tuple) -> tuple[np.ndarray, ...]:
+    degree, start, duration, raw = key
+    u = np.mod(np.frombuffer(raw) - start, TWO_PI) / duration
+    inside = u <= 1.0
+    mats = []
+    for k in range(4):
+        m = np.zeros((len(u), degree + 1))
+        m[inside] = derivative_basis(degree, u[inside], k) / duration**k
+        m.setflags(write=False)
+        mats.append(m)
+    return tuple(mats)
 
 
 def fit_bezier(u: np.ndarray, lift: np.ndarray, degree: int) -> np.ndarray:
