@@ -106,3 +106,22 @@ def test_public_api_loads_engines():
     engine = camchain.load("tw550")
     assert [c.name for c in engine.camshafts] == ["inlet", "exhaust"]
     assert len(engine.camshafts[0].lobes) == 2
+
+
+def test_cusp_is_a_failed_check_not_an_error(tmp_path, capsys):
+    # 8.5 mm of lift in 120 crank deg is too sharp a nose for an 8 mm roller.
+    text = SC400.replace(
+        'duration_crank = "270 deg", max_lift = "8.5 mm"',
+        'duration_crank = "120 deg", max_lift = "8.5 mm"',
+        1,
+    )
+    path = tmp_path / "sharp.toml"
+    path.write_text(text)
+    assert main(["torque", str(path), "--json"]) == 0
+    import json
+
+    checks = json.loads(capsys.readouterr().out)["camshafts"][0]["checks"]
+    cusp = next(c for c in checks if c["name"] == "profile_cusp" and c["lobe"] == "inlet")
+    assert cusp["holds"] is False and cusp["value"] < 0 and cusp["angle_deg"] is not None
+    exhaust = next(c for c in checks if c["name"] == "profile_cusp" and c["lobe"] == "exhaust")
+    assert exhaust["holds"] is True
