@@ -37,9 +37,8 @@ def summary_table(result: CamshaftAnalysis) -> str:
         rel = ">=" if c.kind == "min" else "<="
         where = "" if c.angle_deg is None else f" at {c.angle_deg:.1f} deg cam"
         status = "ok  " if c.holds else "FAIL"
-        lines.append(
-            f"  {status} {c.lobe:>10} {c.name:<20} {value:10.3f} {unit:<4} {rel} {limit:.3f}{where}"
-        )
+        shown = f"{value:10.3f} {unit:<4}" if np.isfinite(value) else f"{'none':>10} {'':<4}"
+        lines.append(f"  {status} {c.lobe:>10} {c.name:<20} {shown} {rel} {limit:.3f}{where}")
     return "\n".join(lines)
 
 
