@@ -211,3 +211,21 @@ def test_lash_ramps_keep_conservation_and_geometry(sc400, tw550):
         back = follow_roller_back if hasattr(lobe.follower, "pivot") else follow_flat_back
         recovered = back(lobe, resp.profile_x, resp.profile_y, theta[::40])
         np.testing.assert_allclose(recovered, (lift.s + r)[::40], atol=2e-7)
+
+
+def test_cam_load_tables_give_the_torque_at_constant_speed(tw550):
+    """The chain solver's load T = J alpha + J'/2 w^2 + V' reproduces the analysis
+    torque at alpha = 0 (friction aside), and J' is the derivative of J."""
+    from camchain.valvetrain.analysis import cam_load_tables
+
+    cams = [frictionless(c) for c in tw550.camshafts]
+    for table, cam in zip(cam_load_tables(tw550, 1440), cams, strict=True):
+        omega = cam_speed(6000.0, cam.crank_to_cam_ratio)
+        r = analyse_camshaft(cam, [6000.0], n_points=1440)
+        np.testing.assert_allclose(
+            0.5 * table.dJ_dtheta * omega**2 + table.dV_dtheta, r.torque[0], atol=1e-12
+        )
+        # Spectral derivative of the periodic J agrees with the exact J'.
+        k = np.fft.rfftfreq(len(table.J), d=1.0 / len(table.J))
+        dj = np.fft.irfft(1j * k * np.fft.rfft(table.J), n=len(table.J))
+        np.testing.assert_allclose(dj, table.dJ_dtheta, atol=1e-3 * np.abs(table.dJ_dtheta).max())

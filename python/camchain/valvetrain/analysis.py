@@ -271,3 +271,38 @@ def analyse_engine(engine, speeds_rpm=None, n_points: int = DEFAULT_POINTS):
         analyse_camshaft(cam, rpm, n_points, idle_rpm=sp.idle * RPM, limit_rpm=sp.limit * RPM)
         for cam in engine.camshafts
     ]
+
+
+@dataclass(frozen=True)
+class CamLoadTable:
+    """The valve-train load of one camshaft for the chain-drive solver (DESIGN.md 3.1):
+    ``T = J alpha + J'/2 omega^2 + V'`` stays exact when the cam speed fluctuates."""
+
+    name: str
+    cam_angle_rad: np.ndarray  # periodic grid over [0, 2 pi)
+    J: np.ndarray  # kg m^2
+    dJ_dtheta: np.ndarray  # kg m^2/rad
+    dV_dtheta: np.ndarray  # N m
+    shaft_inertia: float  # camshaft and sprocket, kg m^2
+    bearing_friction: float  # N m
+    bearing_viscous: float  # N m s
+
+
+def cam_load_tables(engine, n_points: int = DEFAULT_POINTS) -> list[CamLoadTable]:
+    theta = cam_grid(n_points)
+    out = []
+    for cam in engine.camshafts:
+        t = camshaft_tables(cam, theta)
+        out.append(
+            CamLoadTable(
+                cam.name,
+                theta,
+                t.inertia,
+                t.inertia_slope,
+                t.spring_torque,
+                cam.inertia,
+                cam.bearing_friction,
+                cam.bearing_viscous,
+            )
+        )
+    return out
