@@ -1,0 +1,198 @@
+//! Closed-form checks of the chain model without sprockets (DESIGN.md 8).
+
+use camchain_core::{Model, Simulation, Status};
+use serde_json::{json, Value};
+use std::f64::consts::PI;
+
+const P: f64 = 6.35e-3;
+const M: f64 = 2.2e-3;
+const I: f64 = 1.54e-8;
+const K: f64 = 5e7;
+const C: f64 = 20e-6;
+const SMOOTH: f64 = 5e-6;
+
+fn contact() -> Value {
+    json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8, "exponent": 1.0, "damping": 0.0}})
+}
+
+fn spec(chain: Value, x: Vec<f64>, y: Vec<f64>, a: Vec<f64>) -> Value {
+    json!({
+        "chain": chain,
+        "travel_sense": 1.0,
+        "tooth_contact": contact(),
+        "guide_contact": contact(),
+        "plunger_contact": contact(),
+        "initial": {"link_x": x, "link_y": y, "link_angle": a, "sprocket_angle": []},
+    })
+}
+
+fn chain(n: usize, damping: f64, closed: bool) -> Value {
+    json!({
+        "n_links": n, "pitch": P, "link_mass": M, "link_inertia": I, "closed": closed,
+        "shape": {"kind": "silent", "flank_angle": 30f64.to_radians(), "back_offset": 2e-3,
+                  "back_half_length": 3e-3, "flank_t_min": 0.3e-3, "flank_t_max": 4e-3},
+        "bushing": {"stiffness": K, "clearance": C, "damping": damping, "smoothing": SMOOTH},
+    })
+}
+
+#[test]
+fn straight_strand_under_tension_carries_it_in_every_joint_and_stretches_n_c_plus_t_over_k() {
+    let n = 10;
+    let t = 500.0;
+    let mut c = chain(n, 50.0, false);
+    c["anchor"] = json!([0.0, 0.0]);
+    c["end_force"] = json!([t, 0.0]);
+    let x: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * P).collect();
+    let s = spec(c, x, vec![0.0; n], vec![0.0; n]);
+    let model = Model::from_json(&s.to_string()).unwrap();
+    let mut sim = Simulation::new(model, None, None);
+    let r = sim.relax(2e4, 200_000, 1e-7);
+    assert!(r.converged, "{r:?}");
+    sim.run(1);
+    for (j, &f) in sim.data.tension.iter().enumerate() {
+        assert!((f - t).abs() < 1e-6 * t, "joint {j}: {f} N");
+    }
+    let end = sim.data.front[n - 1][0];
+    let elongation = end - n as f64 * P;
+    let expect = n as f64 * (C + t / K);
+    assert!(
+        (elongation - expect).abs() < 1e-4 * expect,
+        "{elongation} vs {expect}"
+    );
+}
+
+/// A ring of n links as a regular polygon turning at omega about the origin,
+/// each joint opened by `gap`.
+fn ring(n: usize, gap: f64, omega: f64, damping: f64) -> Simulation {
+    let half = PI / n as f64;
+    let r_pin = (P + gap) / (2.0 * half.sin());
+    let mut x = vec![];
+    let mut y = vec![];
+    let mut a = vec![];
+    for i in 0..n {
+        let th = (2 * i + 1) as f64 * half;
+        // Link centre at the chord middle, with its gap shared at both ends.
+        let rc = r_pin * half.cos();
+        x.push(rc * th.cos());
+        y.push(rc * th.sin());
+        a.push(th + PI / 2.0);
+    }
+    let s = spec(chain(n, damping, true), x, y, a);
+    let model = Model::from_json(&s.to_string()).unwrap();
+    let mut sim = Simulation::new(model, None, None);
+    for i in 0..n {
+        sim.data.vx[i] = -omega * sim.data.y[i];
+        sim.data.vy[i] = omega * sim.data.x[i];
+        sim.data.w[i] = omega;
+    }
+    sim
+}
+
+/// Largest |E(t) - E(0)| over `t_end` at `safety` times the stability limit.
+fn energy_error(gap: f64, safety: f64, t_end: f64) -> (f64, f64) {
+    let sim0 = ring(40, gap, 600.0, 0.0);
+    let mut sim = Simulation::new(sim0.model.clone(), None, Some(safety));
+    sim.data = sim0.data;
+    let e0 = sim.energy();
+    let mut worst: f64 = 0.0;
+    while sim.data.time < t_end {
+        sim.run(50);
+        worst = worst.max((sim.energy() - e0).abs());
+    }
+    assert_eq!(sim.data.status, Status::Running);
+    (worst, e0)
+}
+
+#[test]
+fn free_spinning_loop_without_damping_conserves_energy() {
+    // Velocity Verlet conserves a shadow energy: the true energy wobbles by
+    // O((omega dt)^2) times the vibration energy and does not drift.
+    // Near its spinning equilibrium (joints opened by about c + T/k) the ring
+    // only breathes a little: the wobble must stay below 1e-6 of the total.
+    let (worst, e0) = energy_error(2.7e-5, 0.5, 0.06);
+    assert!(
+        worst < 1e-6 * e0,
+        "near equilibrium: {worst:.3e} J of {e0:.3e} J"
+    );
+    // Started with every joint slack, the ring flies out and rattles through
+    // the bushing clearances (bands of +-5 um crossed in a few steps). The
+    // error must stay below 1e-4 of the total (about 5 % of the vibration
+    // energy) over 60 ms and shrink at least 3x when the step halves
+    // (second order): an integration error, not an energy source.
+    let (coarse, e0) = energy_error(0.0, 0.5, 0.06);
+    let (fine, _) = energy_error(0.0, 0.25, 0.06);
+    assert!(coarse < 1e-4 * e0, "rattling: {coarse:.3e} J of {e0:.3e} J");
+    assert!(
+        fine < coarse / 3.0,
+        "halving the step: {coarse:.3e} -> {fine:.3e} J"
+    );
+}
+
+#[test]
+fn spinning_loop_carries_centrifugal_tension_m_prime_v_squared() {
+    let n = 40;
+    let omega = 600.0;
+    let mut sim = ring(n, 0.0, omega, 50.0);
+    sim.run(60_000);
+    assert_eq!(sim.data.status, Status::Running);
+    let d = &sim.data;
+    // Measured pin radius and spin after the ring settled.
+    let r_pin: f64 = d
+        .rear
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+        .sum::<f64>()
+        / n as f64;
+    // Ring spin from the link centres (the links also wobble about their own
+    // centres in an undamped mode that leaves the tension alone).
+    let w: f64 = (0..n)
+        .map(|i| (d.x[i] * d.vy[i] - d.y[i] * d.vx[i]) / (d.x[i].powi(2) + d.y[i].powi(2)))
+        .sum::<f64>()
+        / n as f64;
+    let v = w * r_pin;
+    let m_per_length = M / P;
+    let t_mean: f64 = d.tension.iter().sum::<f64>() / n as f64;
+    let string = m_per_length * v * v;
+    assert!(
+        (t_mean - string).abs() < 0.02 * string,
+        "{t_mean} vs m'v^2 = {string}"
+    );
+    // Discrete polygon: 2 T sin(pi/n) = m w^2 r_centre.
+    let half = PI / n as f64;
+    let exact = M * w * w * r_pin * half.cos() / (2.0 * half.sin());
+    // The pin radius includes the joint gaps, the link centre sits a little
+    // inside the chord of the full polygon side: 1 % covers that geometry.
+    assert!((t_mean - exact).abs() < 0.01 * exact, "{t_mean} vs {exact}");
+    let spread = d
+        .tension
+        .iter()
+        .fold(0.0f64, |a, &t| a.max((t - t_mean).abs()));
+    assert!(
+        spread < 0.01 * t_mean,
+        "every joint carries it: spread {spread}"
+    );
+}
+
+#[test]
+fn a_too_large_step_stops_with_a_diagnostic_and_keeps_the_state() {
+    let mut sim = ring(20, 0.0, 600.0, 0.0);
+    let dt = 3.0 * sim.rule.dt_limit;
+    let model = sim.model.clone();
+    let data = sim.data.clone();
+    sim = Simulation::new(model, Some(dt), None);
+    sim.data = data;
+    let taken = sim.run(100_000);
+    assert!(taken < 100_000);
+    match &sim.data.status {
+        Status::Diverged { element, time, .. } => {
+            assert!(
+                element.contains("bushing") || element.contains("link"),
+                "{element}"
+            );
+            assert!(*time > 0.0);
+        }
+        s => panic!("expected divergence, got {s:?}"),
+    }
+    // A stopped run refuses to go on.
+    assert_eq!(sim.run(10), 0);
+}
