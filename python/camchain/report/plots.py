@@ -18,6 +18,14 @@ def _pyplot():
     return plt
 
 
+def save(fig, path: Path) -> Path:
+    """Lay out, write as PNG and release a figure."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    _pyplot().close(fig)
+    return path
+
+
 def torque_plot(result: CamshaftAnalysis, path: Path, title: str = "") -> Path:
     """Camshaft torque versus cam angle at each speed (thesis fig. 4)."""
     plt = _pyplot()
@@ -35,10 +43,7 @@ def torque_plot(result: CamshaftAnalysis, path: Path, title: str = "") -> Path:
     )
     ax.legend(fontsize=8, ncol=2)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def kinematics_plot(result: CamshaftAnalysis, path: Path) -> Path:
@@ -59,10 +64,7 @@ def kinematics_plot(result: CamshaftAnalysis, path: Path) -> Path:
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[0].set_title(f"{result.camshaft.name}: valve lift law")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path)
 
 
 def profile_plot(result: CamshaftAnalysis, path: Path) -> Path:
@@ -85,7 +87,4 @@ def profile_plot(result: CamshaftAnalysis, path: Path) -> Path:
     )
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save(fig, path)
