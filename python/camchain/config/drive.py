@@ -1,0 +1,374 @@
+"""Schema of the ``[drive]`` section: the timing chain drive (DESIGN.md 4, 7.2).
+
+Coordinates are in the engine front view seen from the chain side, crank
+centre usually at the origin, x to the right, y up. Every length, mass, force
+... is a string with its unit, converted to SI at validation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from camchain.config.base import ConfigError, StrictModel
+from camchain.config.units import (
+    Angle,
+    Damping,
+    Force,
+    Inertia,
+    Length,
+    Mass,
+    RotationalDamping,
+    Speed,
+    Stiffness,
+    Time,
+    Torque,
+    Velocity,
+)
+
+Point = tuple[Length, Length]
+
+
+def _positive(name: str, value: float, unit: str = "") -> None:
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be > 0{unit}, got {value}")
+
+
+class BushingConfig(StrictModel):
+    """Pin joint: radial spring with clearance, damping (thesis 4.3.1)."""
+
+    stiffness: Stiffness
+    clearance: Length
+    damping: Damping
+    #: Half-width of the band over which the clearance edge is smoothed
+    #: (default a quarter of the clearance). Elongation is exactly c + T/k for
+    #: T above stiffness * smoothing.
+    smoothing: Length | None = None
+    rot_stiffness: float = 0.0  # N m/rad
+    rot_damping: RotationalDamping = 0.0
+
+    @model_validator(mode="after")
+    def _check(self) -> BushingConfig:
+        _positive("bushing.stiffness", self.stiffness, " N/m")
+        if self.clearance < 0:
+            raise ValueError(f"bushing.clearance must be >= 0, got {self.clearance} m")
+        if self.damping < 0:
+            raise ValueError(f"bushing.damping must be >= 0, got {self.damping} N s/m")
+        return self
+
+
+class ChainConfig(StrictModel):
+    kind: Literal["silent", "roller"] = "silent"
+    pitch: Length
+    links: int = Field(ge=4)
+    #: Mass of one link row (plates + pin share).
+    link_mass: Mass
+    #: Polar inertia of a link row about its centre; default m (p^2 + h^2) / 12.
+    link_inertia: Inertia | None = None
+    plate_height: Length
+    #: Distance from the pin line out to the straight plate back (guide side).
+    back_offset: Length
+    #: Silent chain: outside flank angle from the link normal (30 deg usual).
+    flank_angle: Angle = math.radians(30.0)
+    #: Silent chain: the straight flank runs from flank_start to flank_end
+    #: along the flank, measured from the pin.
+    flank_start: Length = 0.3e-3
+    flank_end: Length | None = None
+    #: Roller chain: roller diameter d1 (ISO 606).
+    roller_diameter: Length | None = None
+    bushing: BushingConfig
+
+    @model_validator(mode="after")
+    def _check(self) -> ChainConfig:
+        _positive("chain.pitch", self.pitch, " m")
+        _positive("chain.link_mass", self.link_mass, " kg")
+        _positive("chain.plate_height", self.plate_height, " m")
+        if not 0 <= self.back_offset < self.plate_height:
+            raise ValueError(
+                f"chain.back_offset = {self.back_offset * 1e3:g} mm must lie in "
+                f"[0, plate_height = {self.plate_height * 1e3:g} mm)"
+            )
+        if self.kind == "roller" and self.roller_diameter is None:
+            raise ValueError("chain.roller_diameter is required for kind = 'roller'")
+        if self.kind == "silent" and not 0.1 < self.flank_angle < 1.4:
+            raise ValueError(
+                f"chain.flank_angle = {math.degrees(self.flank_angle):g} deg: allowed 6..80 deg"
+            )
+        return self
+
+    @property
+    def inertia(self) -> float:
+        if self.link_inertia is not None:
+            return self.link_inertia
+        return self.link_mass * (self.pitch**2 + self.plate_height**2) / 12.0
+
+    @property
+    def flank_length_end(self) -> float:
+        """End of the straight flank along the flank from the pin [m]."""
+        if self.flank_end is not None:
+            return self.flank_end
+        inside = self.plate_height - self.back_offset
+        return 0.85 * inside / math.cos(self.flank_angle)
+
+
+class HarmonicConfig(StrictModel):
+    """Crank speed fluctuation: amplitude * cos(order * crank angle + phase)."""
+
+    order: float = Field(gt=0)
+    amplitude: Speed
+    phase: Angle = 0.0
+
+
+class ConstantLoad(StrictModel):
+    kind: Literal["constant"]
+    torque: Torque
+
+
+class TableLoad(StrictModel):
+    """Torque versus cam angle (periodic over one turn)."""
+
+    kind: Literal["table"]
+    angle_deg: list[float]
+    torque_nm: list[float]
+
+    @model_validator(mode="after")
+    def _check(self) -> TableLoad:
+        if len(self.angle_deg) != len(self.torque_nm) or len(self.angle_deg) < 4:
+            raise ValueError("load table: angle_deg and torque_nm need the same length >= 4")
+        return self
+
+
+class ValveTrainLoad(StrictModel):
+    """Camshaft load from the valve-train model: tables J, J', V' by name."""
+
+    kind: Literal["valve_train"]
+    camshaft: str
+
+
+Load = Annotated[ConstantLoad | TableLoad | ValveTrainLoad, Field(discriminator="kind")]
+
+
+class SliderConfig(StrictModel):
+    """Sprocket centre on a spring-loaded slider (tensioning sprocket)."""
+
+    axis_angle: Angle
+    mass: Mass
+    stiffness: Stiffness
+    preload: Force
+    damping: Damping = 0.0
+
+
+class SprocketConfig(StrictModel):
+    name: str
+    teeth: int = Field(ge=6, le=200)
+    centre: Point
+    #: The crank is the driver (prescribed speed); the others are free.
+    driver: bool = False
+    #: Driver: fluctuation harmonics on top of the run speed.
+    harmonics: list[HarmonicConfig] = []
+    #: Free sprocket: inertia of sprocket + camshaft.
+    inertia: Inertia | None = None
+    load: Load | None = None
+    #: Cam angle (valve-train convention) of this sprocket at the start.
+    cam_angle_at_start: Angle = 0.0
+    friction_torque: Torque = 0.0
+    viscous_torque: RotationalDamping = 0.0
+    #: Silent: tooth tip below the pitch circle; root depth below it.
+    tip_depth: Length = 0.6e-3
+    root_depth: Length = 3.0e-3
+    #: Flank clearance per side.
+    backlash: Length = 20e-6
+    slider: SliderConfig | None = None
+
+    @model_validator(mode="after")
+    def _check(self) -> SprocketConfig:
+        if self.driver:
+            if self.load is not None or self.slider is not None:
+                raise ValueError(f"sprocket '{self.name}': a driver takes no load or slider")
+        else:
+            if self.inertia is None or not self.inertia > 0:
+                raise ValueError(
+                    f"sprocket '{self.name}': a free sprocket needs inertia > 0, "
+                    f"got {self.inertia}"
+                )
+        if self.root_depth <= self.tip_depth:
+            raise ValueError(
+                f"sprocket '{self.name}': root_depth = {self.root_depth * 1e3:g} mm must "
+                f"exceed tip_depth = {self.tip_depth * 1e3:g} mm"
+            )
+        return self
+
+
+class ShoeConfig(StrictModel):
+    """An arc shoe, convex towards the chain, through two points on its surface."""
+
+    start: Point
+    end: Point
+    radius: Length
+
+    @model_validator(mode="after")
+    def _check(self) -> ShoeConfig:
+        chord = math.dist(self.start, self.end)
+        if chord <= 0 or self.radius <= chord / 2:
+            raise ValueError(
+                f"shoe radius {self.radius * 1e3:g} mm must exceed half the distance "
+                f"between start and end ({chord * 5e2:g} mm)"
+            )
+        return self
+
+
+class GuideConfig(StrictModel):
+    name: str
+    #: Absent: fixed guide. Present: pivots about this point.
+    pivot: Point | None = None
+    mass: Mass = 0.0
+    inertia: Inertia | None = None
+    #: Mass centre (gravity torque), world coordinates as drawn.
+    mass_centre: Point | None = None
+    rot_damping: RotationalDamping = 0.0
+    shoe: ShoeConfig
+
+    @model_validator(mode="after")
+    def _check(self) -> GuideConfig:
+        if self.pivot is not None and not (self.inertia and self.inertia > 0):
+            raise ValueError(f"guide '{self.name}': a pivoting guide needs inertia > 0")
+        return self
+
+
+class PlungerSpring(StrictModel):
+    """Spring pushing the plunger out: preload at the installed extension, rate."""
+
+    preload: Force
+    rate: Stiffness
+
+
+class TensionerConfig(StrictModel):
+    """Plain spring-damper tensioner: plunger pushing a pad on a pivoting guide.
+
+    The hydraulic chamber (DESIGN.md 4.2) is a later ``kind``.
+    """
+
+    kind: Literal["spring"] = "spring"
+    name: str = "tensioner"
+    guide: str
+    #: Pad point on the guide, world coordinates with the guide as drawn.
+    pad: Point
+    #: Direction in which the plunger extends (towards the pad).
+    axis_angle: Angle
+    #: Installed position: plunger extension when the guide is as drawn.
+    installed_extension: Length
+    mass: Mass
+    stroke: Length
+    damping: Damping = 0.0
+    springs: list[PlungerSpring] = []
+
+    @model_validator(mode="after")
+    def _check(self) -> TensionerConfig:
+        _positive(f"tensioner '{self.name}'.mass", self.mass, " kg")
+        _positive(f"tensioner '{self.name}'.stroke", self.stroke, " m")
+        if not 0 <= self.installed_extension <= self.stroke:
+            raise ValueError(
+                f"tensioner '{self.name}'.installed_extension = "
+                f"{self.installed_extension * 1e3:g} mm must lie in [0, stroke = "
+                f"{self.stroke * 1e3:g} mm]"
+            )
+        return self
+
+
+class ContactConfig(StrictModel):
+    """Contact law: k delta^e with Hunt-Crossley damping from a restitution
+    coefficient at a reference impact speed, or RecurDyn's
+    k delta^m1 + c sign(v)|v|^m2 delta^m3."""
+
+    law: Literal["hunt_crossley", "recurdyn"] = "hunt_crossley"
+    stiffness: float = Field(1e8, gt=0)  # N/m^e (e = exponent or m1)
+    exponent: float = Field(1.0, gt=0)
+    restitution: float = Field(0.8, ge=0, le=1)
+    impact_speed: Velocity = 1.0
+    #: RecurDyn law only.
+    damping: float = 0.0
+    m2: float = 1.0
+    m3: float = 1.0
+    friction: float = Field(0.1, ge=0)
+    slip_velocity: Velocity = 1e-3
+    max_depth: Length = 0.5e-3
+
+
+class RunConfig(StrictModel):
+    """Defaults of a simulation run; the CLI and API may override them."""
+
+    crank_speed: Speed = 6000 * 2 * math.pi / 60
+    crank_revs: float = Field(4.0, gt=0)
+    settle_time: Time = 0.01
+    sample_interval: Time = 2e-5
+    #: Explicit step; default from the stiffest element (see camchain-core integrate.rs).
+    dt: Time | None = None
+    step_safety: float = Field(0.5, gt=0, le=1.0)
+
+
+class DriveConfig(StrictModel):
+    #: Crank rotation seen from the chain side.
+    crank_rotation: Literal["cw", "ccw"] = "cw"
+    #: Gravity vector in m/s^2, engine front view.
+    gravity: tuple[float, float] = (0.0, -9.81)
+    chain: ChainConfig
+    sprockets: list[SprocketConfig]
+    guides: list[GuideConfig] = []
+    tensioners: list[TensionerConfig] = []
+    tooth_contact: ContactConfig = ContactConfig()
+    guide_contact: ContactConfig = ContactConfig()
+    run: RunConfig = RunConfig()
+
+    @field_validator("sprockets")
+    @classmethod
+    def _one_driver(cls, v: list[SprocketConfig]) -> list[SprocketConfig]:
+        drivers = [s.name for s in v if s.driver]
+        if len(drivers) != 1:
+            raise ValueError(f"need exactly one driver sprocket, got {drivers or 'none'}")
+        names = [s.name for s in v]
+        if len(set(names)) != len(names):
+            raise ValueError(f"sprocket names must be unique, got {names}")
+        return v
+
+    @model_validator(mode="after")
+    def _check(self) -> DriveConfig:
+        guides = {g.name: g for g in self.guides}
+        for t in self.tensioners:
+            if t.guide not in guides:
+                raise ValueError(
+                    f"tensioner '{t.name}'.guide = '{t.guide}': no such guide "
+                    f"(have {sorted(guides)})"
+                )
+            if guides[t.guide].pivot is None:
+                raise ValueError(f"tensioner '{t.name}' pushes guide '{t.guide}', which is fixed")
+        if self.chain.kind == "silent":
+            for s in self.sprockets:
+                half = self.chain.flank_angle - math.pi / s.teeth
+                if half < 0.05:
+                    raise ValueError(
+                        f"sprocket '{s.name}': {s.teeth} teeth too few for the "
+                        f"{math.degrees(self.chain.flank_angle):g} deg flank angle"
+                    )
+        return self
+
+    @property
+    def sense(self) -> float:
+        """+1: chain travels counter-clockwise round the loop."""
+        return 1.0 if self.crank_rotation == "ccw" else -1.0
+
+
+def load_drive(data: dict, source: str = "drive") -> DriveConfig:
+    """Validate a ``[drive]`` table; bad input raises ConfigError naming the field."""
+    from pydantic import ValidationError
+
+    from camchain.config.base import describe
+
+    try:
+        return DriveConfig.model_validate(data)
+    except ValidationError as exc:
+        raise describe(exc, source) from None
+
+
+__all__ = ["ConfigError", "DriveConfig", "load_drive"]

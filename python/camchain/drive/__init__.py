@@ -1,0 +1,17 @@
+"""Timing-drive dynamics: layout and assembly, compile to the Rust core, run,
+results as xarray (DESIGN.md 4)."""
+
+from camchain.drive.compile import CamLoad, DriveModel, compile_drive
+from camchain.drive.results import load, save, tension_at
+from camchain.drive.run import DriveDiverged, simulate
+
+__all__ = [
+    "CamLoad",
+    "DriveDiverged",
+    "DriveModel",
+    "compile_drive",
+    "load",
+    "save",
+    "simulate",
+    "tension_at",
+]

@@ -1,0 +1,110 @@
+"""Results of a drive run as an xarray Dataset (coordinates with units), netCDF I/O."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+
+def _var(dims, data, units: str, long_name: str) -> xr.Variable:
+    return xr.Variable(dims, np.asarray(data), attrs={"units": units, "long_name": long_name})
+
+
+def to_dataset(records: dict, model, attrs: dict) -> xr.Dataset:
+    """Dataset from the core's records (see camchain._core.Simulation.records)."""
+    sense = model.config.sense
+    t = records["time"]
+    n = model.n_links
+    data = {
+        "tension": _var(
+            ("time", "joint"),
+            records["tension"],
+            "N",
+            "chain tension (bushing force) of joint j, between link j-1 and link j",
+        ),
+        "link_x": _var(("time", "link"), records["link_x"], "m", "link centre x"),
+        "link_y": _var(("time", "link"), records["link_y"], "m", "link centre y"),
+        "sprocket_angle": _var(
+            ("time", "sprocket"), records["sprocket_angle"], "rad", "sprocket angle about +z"
+        ),
+        "sprocket_speed": _var(
+            ("time", "sprocket"),
+            sense * records["sprocket_omega"],
+            "rad/s",
+            "sprocket speed in the running sense",
+        ),
+        "sprocket_chain_torque": _var(
+            ("time", "sprocket"),
+            sense * records["sprocket_chain_torque"],
+            "N m",
+            "torque of the chain on the sprocket, positive driving it in the running sense",
+        ),
+        "camshaft_torque": _var(
+            ("time", "sprocket"),
+            -sense * records["sprocket_load_torque"],
+            "N m",
+            "load torque on the sprocket (valve train without J alpha, constant or table), "
+            "positive resisting",
+        ),
+        "guide_angle": _var(("time", "guide"), records["guide_angle"], "rad", "guide angle"),
+        "guide_force": _var(
+            ("time", "guide"), records["guide_force"], "N", "sum of chain normal forces on the guide"
+        ),
+        "plunger_displacement": _var(
+            ("time", "tensioner"), records["plunger_x"], "m", "plunger extension"
+        ),
+        "plunger_velocity": _var(
+            ("time", "tensioner"), records["plunger_v"], "m/s", "plunger extension speed"
+        ),
+        "plunger_force": _var(
+            ("time", "tensioner"), records["plunger_force"], "N", "force of the plunger on the pad"
+        ),
+    }
+    coords = {
+        "time": xr.Variable(("time",), t, attrs={"units": "s", "long_name": "time"}),
+        "joint": xr.Variable(("joint",), np.arange(n), attrs={"units": "1", "long_name": "joint"}),
+        "link": xr.Variable(("link",), np.arange(n), attrs={"units": "1", "long_name": "link"}),
+        "sprocket": ("sprocket", model.sprocket_names),
+        "guide": ("guide", model.guide_names),
+        "tensioner": ("tensioner", model.tensioner_names),
+    }
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    ds["sprocket_chain_torque"].attrs["note"] = "averaged over each sample interval"
+    ds["tension"].attrs["note"] = "averaged over each sample interval (anti-alias)"
+    return ds
+
+
+def joint_positions(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+    """Approximate joint positions (time, joint): midpoints of neighbouring link centres."""
+    x = ds["link_x"].values
+    y = ds["link_y"].values
+    return 0.5 * (x + np.roll(x, 1, axis=1)), 0.5 * (y + np.roll(y, 1, axis=1))
+
+
+def tension_at(ds: xr.Dataset, point: tuple[float, float]) -> xr.DataArray:
+    """Tension seen at a fixed point of the path (a strain gauge): at every
+    sample, the tension of the joint nearest to `point`."""
+    jx, jy = joint_positions(ds)
+    j = np.argmin((jx - point[0]) ** 2 + (jy - point[1]) ** 2, axis=1)
+    values = ds["tension"].values[np.arange(len(j)), j]
+    return xr.DataArray(
+        values,
+        coords={"time": ds["time"]},
+        dims=("time",),
+        attrs={"units": "N", "long_name": f"tension at ({point[0]:.4g}, {point[1]:.4g}) m"},
+    )
+
+
+def save(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write netCDF (h5netcdf) atomically: a half-written file never looks complete."""
+    path = Path(path)
+    tmp = path.with_suffix(path.suffix + ".part")
+    ds.to_netcdf(tmp, engine="h5netcdf")
+    tmp.replace(path)
+    return path
+
+
+def load(path: str | Path) -> xr.Dataset:
+    return xr.load_dataset(path, engine="h5netcdf")

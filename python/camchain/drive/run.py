@@ -1,0 +1,117 @@
+"""Run a compiled drive: static pre-load, start at running speed, integrate,
+record; progress on stderr."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time as wallclock
+import warnings
+
+import xarray as xr
+
+from camchain._core import Simulation
+from camchain.drive.compile import DriveModel
+from camchain.drive.results import to_dataset
+
+#: Velocity damping of the pre-load relaxation [1/s] and its limits.
+RELAX_RATE = 500.0
+RELAX_TIME = 0.05
+RELAX_SPEED_TOL = 1e-3
+
+
+class DriveDiverged(RuntimeWarning):
+    """A run stopped early; its Dataset holds what was computed."""
+
+
+def build(model: DriveModel, rpm: float | None = None, dt: float | None = None, safety=None):
+    """The core simulation of `model` at `rpm` (crank, default from the config)."""
+    run = model.config.run
+    omega = run.crank_speed if rpm is None else rpm * 2 * math.pi / 60
+    return Simulation(
+        model.spec_json(crank_speed=omega),
+        dt=dt if dt is not None else run.dt,
+        safety=safety if safety is not None else run.step_safety,
+    ), omega
+
+
+def preload(sim: Simulation) -> tuple[int, float, bool]:
+    """Static pre-load by dynamic relaxation, drivers held."""
+    steps = int(RELAX_TIME / sim.dt)
+    return sim.relax(RELAX_RATE, steps, RELAX_SPEED_TOL)
+
+
+def simulate(
+    model: DriveModel,
+    t_end: float | None = None,
+    crank_revs: float | None = None,
+    rpm: float | None = None,
+    dt: float | None = None,
+    safety: float | None = None,
+    settle_time: float | None = None,
+    sample_interval: float | None = None,
+    progress: bool = True,
+    relax: bool = True,
+) -> xr.Dataset:
+    """Simulate the drive; record from `settle_time` to `t_end` [s], or for
+    `crank_revs` crank revolutions after settling. Returns an xarray Dataset;
+    a diverged run warns (DriveDiverged) and returns what it computed."""
+    run = model.config.run
+    sim, omega = build(model, rpm, dt, safety)
+    settle = run.settle_time if settle_time is None else settle_time
+    if t_end is None:
+        revs = run.crank_revs if crank_revs is None else crank_revs
+        if omega == 0:
+            raise ValueError("crank_revs needs a non-zero crank speed; give t_end")
+        t_end = settle + revs * 2 * math.pi / abs(omega)
+    if not t_end > settle:
+        raise ValueError(f"t_end = {t_end} s must exceed the settle time {settle} s")
+    interval = run.sample_interval if sample_interval is None else sample_interval
+    every = max(1, round(interval / sim.dt))
+    relaxed = preload(sim) if relax else (0, 0.0, True)
+    sim.set_belt_velocity()
+    sim.set_recording(every, settle)
+    total = math.ceil(t_end / sim.dt)
+    chunk = max(1, min(total, 20000))
+    start = wallclock.perf_counter()
+    last_report = start
+    done = 0
+    while done < total:
+        n = min(chunk, total - done)
+        taken = sim.run(n)
+        done += taken
+        if taken < n:
+            break
+        now = wallclock.perf_counter()
+        if progress and now - last_report > 1.0:
+            last_report = now
+            print(
+                f"\rdrive: t = {sim.time:.4f} / {t_end:.4f} s ({100 * done / total:.0f} %), "
+                f"real-time factor {sim.time / (now - start):.3f}",
+                end="",
+                file=sys.stderr,
+                flush=True,
+            )
+    wall = wallclock.perf_counter() - start
+    if progress and wall > 1.0:
+        print(file=sys.stderr)
+    attrs = {
+        "crank_speed_rpm": omega * 60 / (2 * math.pi),
+        "dt": sim.dt,
+        "dt_rule": sim.dt_reason,
+        "sample_every_steps": every,
+        "settle_time": settle,
+        "t_end": t_end,
+        "status": sim.status,
+        "diagnostic": sim.diagnostic or "",
+        "preload_steps": relaxed[0],
+        "preload_converged": int(relaxed[2]),
+        "wall_time_s": wall,
+        "steps": sim.steps,
+        "n_links": model.n_links,
+        "notes": "; ".join(model.notes),
+    }
+    ds = to_dataset(sim.records(), model, attrs)
+    if sim.status != "running":
+        warnings.warn(sim.diagnostic, DriveDiverged, stacklevel=2)
+    return ds
