@@ -104,8 +104,8 @@ impl Data {
             fx: z(n),
             fy: z(n),
             tq: z(n),
-            cs: z(n),
-            sn: z(n),
+            cs: init.link_angle.iter().map(|a| a.cos()).collect(),
+            sn: init.link_angle.iter().map(|a| a.sin()).collect(),
             front: vec![[0.0; 2]; n],
             rear: vec![[0.0; 2]; n],
             front_v: vec![[0.0; 2]; n],
@@ -135,6 +135,16 @@ impl Data {
             max_depth: 0.0,
             max_depth_where: (0, 0, 0),
             status: Status::Running,
+        }
+    }
+
+    /// Recompute the link unit vectors from the angles (after angles are set
+    /// from outside; the integrator turns them incrementally).
+    pub fn sync_orientation(&mut self) {
+        for i in 0..self.phi.len() {
+            let (s, c) = self.phi[i].sin_cos();
+            self.cs[i] = c;
+            self.sn[i] = s;
         }
     }
 

@@ -13,7 +13,7 @@ use crate::forces::tensioner::plunger_force;
 use crate::geometry::pair::{circle_edge, circle_in_arc, edge_edge, Edge};
 use crate::geometry::shoe::place;
 use crate::geometry::tooth::{edge_to_world, ToothShape};
-use crate::geometry::vec2::{add, cross, dot, rotate, scale, spin, sub};
+use crate::geometry::vec2::{add, cross, dot, fast_atan2, rotate, scale, spin, sub};
 use crate::geometry::{pair::point_convex_arc, Contact};
 use crate::model::{LinkShape, Model, SprocketMotion};
 
@@ -69,9 +69,7 @@ fn kinematics(m: &Model, d: &mut Data) {
     let hp = m.half_pitch;
     let (gx, gy) = (m.gravity[0] * m.link_mass, m.gravity[1] * m.link_mass);
     for i in 0..m.n_links {
-        let (s, c) = d.phi[i].sin_cos();
-        d.cs[i] = c;
-        d.sn[i] = s;
+        let (c, s) = (d.cs[i], d.sn[i]);
         let (ax, ay) = (hp * c, hp * s);
         let (x, y, w) = (d.x[i], d.y[i], d.w[i]);
         d.front[i] = [x + ax, y + ay];
@@ -208,7 +206,7 @@ fn tooth_contacts(m: &Model, d: &mut Data) {
             // Nearest tooth from the pin's angle in the sprocket frame.
             let bu = rel[0] * cphi + rel[1] * sphi;
             let bw = -rel[0] * sphi + rel[1] * cphi;
-            let kk = ((bw.atan2(bu) * per_tooth).round() as i64).rem_euclid(z as i64) as usize;
+            let kk = ((fast_atan2(bw, bu) * per_tooth + 0.5 + 4.0 * z as f64) as usize) % z;
             let (ck, sk) = (sp.tooth_cos[kk], sp.tooth_sin[kk]);
             let eu = [cphi * ck - sphi * sk, sphi * ck + cphi * sk];
             let ew = [-sense * eu[1], sense * eu[0]];

@@ -18,6 +18,7 @@
 use crate::data::{Data, Status};
 use crate::evaluate::{evaluate, WHERE_GUIDE, WHERE_PLUNGER, WHERE_TOOTH};
 use crate::forces::drive::driver_motion;
+use crate::geometry::vec2::turn_small;
 use crate::model::{Model, SprocketMotion, TensionerLawSpec, DIVERGED_STRETCH_PER_PITCH};
 
 /// Fraction of the stability limit used by default. Chosen so that the tension
@@ -81,6 +82,7 @@ fn drive(m: &Model, d: &mut Data, t: f64) {
 
 /// Bring forces in line with the state (before the first step).
 pub fn prepare(m: &Model, d: &mut Data) {
+    d.sync_orientation();
     drive(m, d, d.time);
     evaluate(m, d);
 }
@@ -113,7 +115,9 @@ fn drift(m: &Model, d: &mut Data, dt: f64) {
     for i in 0..m.n_links {
         d.x[i] += dt * d.vx[i];
         d.y[i] += dt * d.vy[i];
-        d.phi[i] += dt * d.w[i];
+        let a = dt * d.w[i];
+        d.phi[i] += a;
+        (d.cs[i], d.sn[i]) = turn_small(d.cs[i], d.sn[i], a);
     }
     for (k, sp) in m.sprockets.iter().enumerate() {
         if !sp.is_driver() {

@@ -76,6 +76,11 @@ impl Simulation {
         self.prepared = false;
     }
 
+    /// Call after changing `data` from outside (forces are re-evaluated).
+    pub fn state_changed(&mut self) {
+        self.prepared = false;
+    }
+
     /// Run up to n steps; stops early if the run diverges. Returns steps taken.
     pub fn run(&mut self, n: u64) -> u64 {
         if self.data.status != Status::Running {

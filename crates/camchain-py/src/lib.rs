@@ -216,6 +216,7 @@ impl Simulation {
                 *dst = v;
             }
         }
+        self.inner.state_changed();
         Ok(())
     }
 

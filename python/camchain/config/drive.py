@@ -190,8 +190,7 @@ class SprocketConfig(StrictModel):
         else:
             if self.inertia is None or not self.inertia > 0:
                 raise ValueError(
-                    f"sprocket '{self.name}': a free sprocket needs inertia > 0, "
-                    f"got {self.inertia}"
+                    f"sprocket '{self.name}': a free sprocket needs inertia > 0, got {self.inertia}"
                 )
         if self.root_depth <= self.tip_depth:
             raise ValueError(

@@ -58,11 +58,19 @@ name = "slack_guide"
 pivot = ["-48.980 mm", "42.051 mm"]
 mass = "60 g"
 inertia = "4e-4 kg m^2"
-shoe = { start = ["-41.336 mm", "44.410 mm"], end = ["-91.469 mm", "206.850 mm"], radius = "600 mm" }
+
+[guides.shoe]
+start = ["-41.336 mm", "44.410 mm"]
+end = ["-91.469 mm", "206.850 mm"]
+radius = "600 mm"
 
 [[guides]]
 name = "tight_guide"
-shoe = { start = ["98.542 mm", "212.947 mm"], end = ["46.076 mm", "42.947 mm"], radius = "800 mm" }
+
+[guides.shoe]
+start = ["98.542 mm", "212.947 mm"]
+end = ["46.076 mm", "42.947 mm"]
+radius = "800 mm"
 
 [[tensioners]]
 name = "tensioner"
@@ -102,15 +110,13 @@ def two_sprocket_drive(
     rpm: float = 1000.0,
     load_torque: str | None = None,
     tensioned: bool = False,
+    slider_force: str = "400 N",
     **run,
 ) -> DriveConfig:
     """Driver and one free sprocket of equal size, centres on the y axis at the
     distance where `links` links wrap exactly (so the chain is just taut)."""
-    import math
-
     pitch = 6.35e-3
     c = pitch + 20e-6
-    r = c / (2 * math.sin(math.pi / teeth))
     # Half the chain on each sprocket arc (teeth/2 links each), the rest in two spans.
     span_links = (links - teeth) / 2
     centre_distance = span_links * c
@@ -140,5 +146,14 @@ def two_sprocket_drive(
     }
     if load_torque is not None:
         data["sprockets"][1]["load"] = {"kind": "constant", "torque": load_torque}
-    del r
+    if tensioned:
+        # Driven sprocket on a slider pushed away from the driver: span tensions
+        # sum to the spring force.
+        data["sprockets"][1]["slider"] = {
+            "axis_angle": "90 deg",
+            "mass": "0.5 kg",
+            "stiffness": "20 N/mm",
+            "preload": slider_force,
+            "damping": "200 N s/m",
+        }
     return load_drive(data, "two-sprocket drive")

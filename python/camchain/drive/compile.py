@@ -100,7 +100,7 @@ class DriveModel:
     @property
     def free_plunger_travel(self) -> list[float]:
         """Remaining stroke of each plunger in the assembled wrap [m]."""
-        return [t.stroke - x for t, x in zip(self.config.tensioners, self.wrap.plunger_x)]
+        return [t.stroke - x for t, x in zip(self.config.tensioners, self.wrap.plunger_x, strict=True)]
 
 
 def _cam_loads(cam_loads: Mapping[str, CamLoad] | Iterable[CamLoad] | None) -> dict[str, Any]:
@@ -120,9 +120,7 @@ def compile_drive(
     wrap = assemble(cfg)
     sense = cfg.sense
     chain = cfg.chain
-    notes = [
-        f"assembled: path {wrap.path_length * 1e3:.2f} mm, touching {', '.join(wrap.touched)}"
-    ]
+    notes = [f"assembled: path {wrap.path_length * 1e3:.2f} mm, touching {', '.join(wrap.touched)}"]
     if chain.kind == "silent":
         shape = {
             "kind": "silent",

@@ -143,7 +143,9 @@ def belt_path(circles: list[Circle], sense: float):
         turn = _turn(nu_in, nu_out, rho)
         n_arc = max(2, int(abs(rho * turn) / PATH_STEP))
         tau = nu_in + turn * np.linspace(0.0, 1.0, n_arc)
-        pts.append(np.column_stack([c.centre[0] + rho * np.cos(tau), c.centre[1] + rho * np.sin(tau)]))
+        pts.append(
+            np.column_stack([c.centre[0] + rho * np.cos(tau), c.centre[1] + rho * np.sin(tau)])
+        )
         pa, pb = tangents[i][1], tangents[i][2]
         n_line = max(2, int(math.dist(pa, pb) / PATH_STEP))
         s = np.linspace(0.0, 1.0, n_line)[1:-1]
@@ -268,10 +270,11 @@ def assemble(cfg: DriveConfig) -> Wrap:
                 bracket = (grid[i], grid[i + 1], vals[i])
                 break
         if bracket is None:
+            best = min((v for v in vals if v == v), key=abs, default=math.nan)
             raise ConfigError(
                 f"drive: {chain.links} links of {chain.pitch * 1e3:g} mm cannot wrap the "
                 f"sprockets with guide '{guide.name}' turned within +-{GUIDE_SWING} rad: the "
-                f"chain is {min((v for v in vals if v == v), key=abs, default=math.nan) * 1e3:+.1f} mm too long (+) or short (-) at best; "
+                f"chain is {best * 1e3:+.1f} mm too long (+) or short (-) at best; "
                 f"change the link count or the sprocket centres"
             )
         a, b, fa = bracket
@@ -319,7 +322,10 @@ def _place(cfg, poly: Polyline, touched, angles, pitch_eff) -> Wrap:
         g = next(g for g in cfg.guides if g.name == t.guide)
         ax = (math.cos(t.axis_angle), math.sin(t.axis_angle))
         pad = rotate_about(t.pad, g.pivot, angles.get(g.name, 0.0))
-        origin = (t.pad[0] - t.installed_extension * ax[0], t.pad[1] - t.installed_extension * ax[1])
+        origin = (
+            t.pad[0] - t.installed_extension * ax[0],
+            t.pad[1] - t.installed_extension * ax[1],
+        )
         plunger_x.append((pad[0] - origin[0]) * ax[0] + (pad[1] - origin[1]) * ax[1])
     return Wrap(
         pins=pins,

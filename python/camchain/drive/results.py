@@ -50,7 +50,10 @@ def to_dataset(records: dict, model, attrs: dict) -> xr.Dataset:
         ),
         "guide_angle": _var(("time", "guide"), records["guide_angle"], "rad", "guide angle"),
         "guide_force": _var(
-            ("time", "guide"), records["guide_force"], "N", "sum of chain normal forces on the guide"
+            ("time", "guide"),
+            records["guide_force"],
+            "N",
+            "sum of chain normal forces on the guide",
         ),
         "plunger_displacement": _var(
             ("time", "tensioner"), records["plunger_x"], "m", "plunger extension"
