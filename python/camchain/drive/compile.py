@@ -100,7 +100,8 @@ class DriveModel:
     @property
     def free_plunger_travel(self) -> list[float]:
         """Remaining stroke of each plunger in the assembled wrap [m]."""
-        return [t.stroke - x for t, x in zip(self.config.tensioners, self.wrap.plunger_x, strict=True)]
+        pairs = zip(self.config.tensioners, self.wrap.plunger_x, strict=True)
+        return [t.stroke - x for t, x in pairs]
 
 
 def _cam_loads(cam_loads: Mapping[str, CamLoad] | Iterable[CamLoad] | None) -> dict[str, Any]:
