@@ -40,6 +40,13 @@ CASES = [
         'pivot = ["-60 mm", "26.3 mm"]',
         ["cannot touch the base circle", "inlet", "mm"],
     ),
+    ('limit = "8000 rpm"', 'limit = "8000 1/min"', ["speeds.limit", "ambiguous speed", "rpm"]),
+    ('idle = "1000 rpm"', 'idle = "9000 rpm"', ["idle must be below the speed limit"]),
+    (
+        'max_lift = "8.5 mm", shape',
+        'max_lift = "8.5 mm", control_points = ["0 mm"], shape',
+        ["either control_points", "not both"],
+    ),
     (
         'max_lift_timing_crank = "110 deg"   # ATDC',
         'max_lift_timing_crank = "110 mm"',
@@ -68,6 +75,21 @@ def test_missing_lift_table_file(tmp_path, capsys):
     code, err = run_cli(tmp_path, text, capsys)
     assert code == 2
     assert "measured_inlet.csv" in err and "no such file" in err
+
+
+def test_lift_table_must_hold_the_whole_event(tmp_path, capsys):
+    (tmp_path / "cut.csv").write_text(
+        "angle_deg,lift_mm\n"
+        + "".join(f"{a},{max(0.0, 8.0 - 0.1 * a):.4f}\n" for a in range(0, 120))
+    )
+    text = SC400.replace(
+        'lift = { law = "bezier", duration_crank = "270 deg", max_lift = "8.5 mm", '
+        "shape = [0, 0, 0, 0, 1, 1, 1, 1, 1, 0, 0, 0, 0] }",
+        'lift = { law = "table", file = "cut.csv" }',
+    )
+    code, err = run_cli(tmp_path, text, capsys)
+    assert code == 2
+    assert "cut.csv" in err and "start and end with the valve closed" in err
 
 
 def test_missing_config_file(capsys):

@@ -38,21 +38,46 @@ def test_mean_torque_is_zero_without_friction(sc400, tw550):
         assert np.all(np.abs(r.torque.mean(axis=1)) < 1e-12 * scale)
 
 
-def test_mean_torque_equals_friction_torque(sc400):
-    cam = sc400.camshafts[0]
+def test_mean_torque_equals_bearing_friction(sc400):
+    """With bearing friction c0 + c1 omega only, the mean drive torque is exactly that."""
+    cam = replace(sc400.camshafts[0], bearing_friction=0.1, bearing_viscous=2e-4)
     r = analyse_camshaft(cam, SPEEDS_RPM)
-    np.testing.assert_allclose(r.torque.mean(axis=1), cam.bearing_friction, rtol=1e-12)
+    omega = cam_speed(SPEEDS_RPM, 2.0)
+    np.testing.assert_allclose(r.torque.mean(axis=1), 0.1 + 2e-4 * omega, rtol=1e-12)
 
 
-def test_torque_is_exactly_a_plus_omega_squared_b(sc400, tw550):
+def _d(x, h):
+    """Central difference of a periodic array."""
+    return (np.roll(x, -1) - np.roll(x, 1)) / (2.0 * h)
+
+
+def test_torque_is_a_plus_omega_squared_b_from_energy_of_positions(sc400, tw550):
+    """T = dE/dtheta at constant speed, with E the kinetic plus spring energy built from
+    positions only (valve lift, rocker angle; velocities by finite differences): an
+    independent route to A + omega^2 B, at two speeds."""
+    n = 36000
+    h = 2 * np.pi / n
+    theta = cam_grid(n)
     for cam in all_cams(sc400, tw550):
-        r = analyse_camshaft(cam, SPEEDS_RPM)
-        omega = cam_speed(SPEEDS_RPM, cam.crank_to_cam_ratio)
-        # B from two speeds predicts every other speed exactly.
-        b = (r.torque[3] - r.torque[0]) / (omega[3] ** 2 - omega[0] ** 2)
-        a = r.torque[0] - omega[0] ** 2 * b
-        for k in range(len(omega)):
-            np.testing.assert_allclose(r.torque[k], a + omega[k] ** 2 * b, atol=1e-12 * 10)
+        r = analyse_camshaft(cam, [4000.0, 8000.0], n_points=n)
+        for k, rpm in enumerate((4000.0, 8000.0)):
+            omega = cam_speed(rpm, cam.crank_to_cam_ratio)
+            energy = np.zeros(n)
+            for lobe in cam.lobes:
+                lift = lobe.lift.sample(theta)
+                s, travel = lift.s, lift.s + lift.ramp[0]
+                kinetic = 0.5 * lobe.mass * (omega * _d(s, h)) ** 2
+                f = lobe.follower
+                if hasattr(f, "pivot"):
+                    phi = f.rocker_angle(travel)
+                    kinetic += 0.5 * f.inertia * (omega * _d(phi, h)) ** 2
+                else:
+                    kinetic += 0.5 * f.mass * (omega * _d(travel, h)) ** 2
+                spring = 0.5 * lobe.rate * (lobe.preload_length + s) ** 2
+                energy += lobe.copies * (kinetic + spring)
+            t_fd = _d(energy, h)
+            scale = np.abs(r.torque[k]).max()
+            np.testing.assert_allclose(r.torque[k], t_fd, atol=2e-6 * scale)
 
 
 def test_power_balance_equals_contact_force_moment(sc400, tw550):
@@ -101,6 +126,9 @@ def test_hertz_against_hand_calculation():
     # Flat face (r infinite) on a 5 mm cam radius, 10 mm wide, 500 N.
     p = hertz_stress(np.array([500.0]), np.array([0.005]), np.inf, 0.010, e_star)
     assert p[0] == pytest.approx(np.sqrt(500 * e_star / (np.pi * 0.010 * 0.005)), rel=1e-12)
+    # Concave flank of 20 mm radius against the 8 mm roller: 1/R = 1/8 - 1/20 per mm.
+    p = hertz_stress(np.array([1000.0]), np.array([-0.020]), 0.008, 0.011, e_star)
+    assert p[0] == pytest.approx(np.sqrt(1000 * e_star / (np.pi * 0.011 * 0.0133333333)), rel=1e-8)
     # Contact lost: no stress.
     assert hertz_stress(np.array([-5.0]), np.array([0.01]), 0.008, 0.011, e_star)[0] == 0.0
 
@@ -191,7 +219,8 @@ def test_lash_ramps_keep_conservation_and_geometry(sc400, tw550):
     """With lash ramps the follower travels r more than the valve: energy balance,
     zero mean torque and the profile round trip (to s + r) all still hold."""
     theta = cam_grid(4000)
-    for cam in (with_ramps(frictionless(c)) for c in (*sc400.camshafts, *tw550.camshafts)):
+    for original in (*sc400.camshafts, *tw550.camshafts):
+        cam = with_ramps(frictionless(original))
         tables = camshaft_tables(cam, theta)
         omega = cam_speed(7000.0, cam.crank_to_cam_ratio)
         t_energy = tables.spring_torque + omega**2 * tables.inertial_coefficient
@@ -203,6 +232,12 @@ def test_lash_ramps_keep_conservation_and_geometry(sc400, tw550):
         # Ramps are C2 where they meet the base circle, so the periodic rectangle rule
         # integrates the exact derivative J' to O(h^3), not to round-off.
         assert abs(t_energy.mean()) < 1e-9 * np.abs(t_energy).max()
+        # The valve event is unchanged, so the float speed is the same for a bucket; a
+        # rocker works through the event turned on by the lash, a slightly other ratio.
+        plain = analyse_camshaft(frictionless(original), [1000.0]).summary.float_speed_rpm
+        ramped = analyse_camshaft(cam, [1000.0]).summary.float_speed_rpm
+        bucket = not hasattr(cam.lobes[0].follower, "pivot")
+        assert ramped == pytest.approx(plain, rel=1e-12 if bucket else 1e-3)
         lobe, resp, lift = cam.lobes[0], tables.responses[0], tables.lifts[0]
         r, r1, _ = lift.ramp
         assert r.max() == pytest.approx(0.2e-3, rel=1e-12)
@@ -229,3 +264,94 @@ def test_cam_load_tables_give_the_torque_at_constant_speed(tw550):
         k = np.fft.rfftfreq(len(table.J), d=1.0 / len(table.J))
         dj = np.fft.irfft(1j * k * np.fft.rfft(table.J), n=len(table.J))
         np.testing.assert_allclose(dj, table.dJ_dtheta, atol=1e-3 * np.abs(table.dJ_dtheta).max())
+
+
+def _rotate(v, angle):
+    c, s = np.cos(angle), np.sin(angle)
+    v = np.asarray(v, dtype=float).reshape(2, -1)
+    return np.stack([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def rocker_contact_geometry(lobe, resp, lift, theta):
+    """Roller centre and tip-arm vector from the rocker angle, and the contact normal
+    from the drawn profile point rotated into the world frame (not the code's normal)."""
+    f = lobe.follower
+    phi = f.rocker_angle(lift.s + lift.ramp[0])
+    centre = f.pivot[:, None] + _rotate(f.roller_centre - f.pivot, phi)
+    tip = _rotate(f.tip_centre - f.pivot, phi)
+    contact = _rotate(np.stack([resp.profile_x, resp.profile_y]), lobe.rotation * theta)
+    return centre, tip, (centre - contact) / f.roller_radius
+
+
+def asymmetric(cam, rotation):
+    """The cam with a skewed lift (so the rotation sense matters) turning either way."""
+    skew = np.array([0, 0, 0, 0, 1.3, 1.25, 1.1, 0.9, 0.7, 0, 0, 0, 0.0])
+    lobes = tuple(
+        replace(
+            lb,
+            rotation=rotation,
+            lift=lb.lift.with_control_points(skew * lb.lift.control_points.max() * 0.85),
+        )
+        for lb in cam.lobes
+    )
+    return replace(cam, rotation=rotation, lobes=lobes)
+
+
+@pytest.mark.parametrize("rotation", [1.0, -1.0])
+def test_rocker_envelope_and_moment_balance_both_senses(sc400, rotation):
+    """Independent of the code's normal: the contact normal is taken from the profile
+    it drew (roller centre minus contact point), and must be perpendicular to the
+    profile's own tangent (envelope condition). With that normal, the rocker's moment
+    balance about its pivot gives Fc, which must match the code's Fc, stay positive
+    below float speed, and reproduce the energy torque."""
+    cam = asymmetric(frictionless(sc400.camshafts[0]), rotation)
+    n = 7200
+    h = 2 * np.pi / n
+    theta = cam_grid(n)
+    tables = camshaft_tables(cam, theta)
+    omega = cam_speed(6000.0, cam.crank_to_cam_ratio)
+    t_moment = np.zeros(n)
+    for lobe, resp, lift in zip(cam.lobes, tables.responses, tables.lifts, strict=True):
+        f = lobe.follower
+        phi = f.rocker_angle(lift.s)
+        centre, tip, normal = rocker_contact_geometry(lobe, resp, lift, theta)
+        ca, sa = np.cos(rotation * theta), np.sin(rotation * theta)
+        np.testing.assert_allclose(np.hypot(*normal), 1.0, atol=1e-12)
+        tx, ty = _d(resp.profile_x, h), _d(resp.profile_y, h)  # profile tangent, cam frame
+        nx_cam = ca * normal[0] + sa * normal[1]
+        ny_cam = -sa * normal[0] + ca * normal[1]
+        moving = np.hypot(tx, ty) > 1e-6
+        cos_tn = (tx * nx_cam + ty * ny_cam)[moving] / np.hypot(tx, ty)[moving]
+        assert np.abs(cos_tn).max() < 1e-4
+        # Moment balance about the pivot, massless rocker with inertia I:
+        # Fc (C - P) x n - F_tip (A - P) x u = I phi''.
+        phi2 = _d(_d(phi, h), h)
+        s2 = _d(_d(lift.s, h), h)
+        f_tip = np.where(lift.loaded, lobe.rate * (lobe.preload_length + lift.s), 0.0)
+        f_tip = f_tip + lobe.mass * s2 * omega**2
+        rel = centre - f.pivot[:, None]
+        arm_c = rel[0] * normal[1] - rel[1] * normal[0]
+        arm_tip = tip[0] * f.valve_axis[1] - tip[1] * f.valve_axis[0]
+        fc = (f_tip * arm_tip + f.inertia * phi2 * omega**2) / arm_c
+        ours = contact_force(resp, omega)[0]
+        np.testing.assert_allclose(fc, ours, atol=1e-4 * np.abs(ours).max())
+        assert np.all(ours[lift.loaded] > 0.0)
+        t_moment += rotation * fc * (centre[0] * normal[1] - centre[1] * normal[0])
+    t_energy = tables.spring_torque + omega**2 * tables.inertial_coefficient
+    np.testing.assert_allclose(t_moment, t_energy, atol=1e-4 * np.abs(t_energy).max())
+
+
+def test_pivot_reaction_closes_the_rocker_force_balance(sc400):
+    """Massless rocker: pivot + cam contact + valve tip forces sum to zero, with the
+    contact normal taken from the drawn profile."""
+    cam = frictionless(sc400.camshafts[0])
+    theta = cam_grid(720)
+    r = analyse_camshaft(cam, [7000.0])
+    omega = cam_speed(7000.0, 2.0)
+    for lobe, resp, lift in zip(cam.lobes, r.tables.responses, r.tables.lifts, strict=True):
+        centre, _, normal = rocker_contact_geometry(lobe, resp, lift, theta)
+        fc = contact_force(resp, omega)[0]
+        tip = resp.tip_force_static + omega**2 * resp.tip_force_inertial
+        pivot = resp.pivot_static + omega**2 * resp.pivot_inertial
+        expected = -fc * normal + tip * lobe.follower.valve_axis[:, None]
+        np.testing.assert_allclose(pivot, expected, atol=1e-9 * np.abs(expected).max())

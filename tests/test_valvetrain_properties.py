@@ -87,7 +87,11 @@ def test_power_balance_random_geometry(cam, omega):
         assume(False)
     resp = tables.responses[0]
     t_energy = tables.spring_torque + omega**2 * tables.inertial_coefficient
-    t_contact = contact_force(resp, omega)[0] * resp.moment_arm
+    fc = contact_force(resp, omega)[0]
+    t_contact = fc * resp.moment_arm
+    # A spring-loaded valve train pushes: at low speed the cam never has to pull.
+    slow = contact_force(resp, 50.0)[0]
+    assert np.all(slow[tables.lifts[0].loaded] > 0.0)
     np.testing.assert_allclose(t_contact, t_energy, atol=1e-9 * np.abs(t_energy).max())
 
 

@@ -47,7 +47,8 @@ class BezierLiftConfig(StrictModel):
     def _one_definition(self):
         by_points = self.control_points is not None
         by_shape = self.shape is not None and self.max_lift is not None
-        if by_points == by_shape:
+        partial_shape = (self.shape is None) != (self.max_lift is None)
+        if by_points == by_shape or partial_shape:
             raise ValueError(
                 "give either control_points (with units) or shape and max_lift, not both"
             )
@@ -64,6 +65,7 @@ class TableLiftConfig(StrictModel):
     file: str
     angle: Literal["cam", "crank"] = "cam"
     degree: Annotated[int, Field(ge=8, le=40)] = 16
+    closed_below: Annotated[Length, NonNegative] = 0.0  # noise floor on the base circle
 
 
 class RampConfig(StrictModel):
@@ -140,6 +142,14 @@ class SpeedsConfig(StrictModel):
     limit: Annotated[Speed, Positive]  # SL, the valve-float design limit
     range: tuple[Annotated[Speed, Positive], Annotated[Speed, Positive]]
     report: list[Annotated[Speed, Positive]] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if not self.idle < self.limit:
+            raise ValueError("idle must be below the speed limit")
+        if not self.range[0] < self.range[1]:
+            raise ValueError("range must be [low, high] with low < high")
+        return self
 
 
 class EngineConfig(StrictModel):

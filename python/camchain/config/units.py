@@ -67,6 +67,13 @@ def to_si(value: object, dimension: str) -> float:
         raise UnitError(
             f"missing unit: {value!r} needs a {dimension} unit, for example '{example}'"
         )
+    if dimension == "speed" and not any(
+        word in str(q.units) for word in ("revolution", "radian", "degree", "turn")
+    ):
+        # pint counts radians as dimensionless, so "1/min" would silently mean rad/min.
+        raise UnitError(
+            f"ambiguous speed {value!r}: give a rotation unit such as rpm, turn/s or rad/s"
+        )
     if dimension == "angle":
         if not q.dimensionless:
             raise UnitError(f"wrong unit: {value!r} is not an angle (use e.g. '{example}')")
@@ -80,7 +87,7 @@ def to_si(value: object, dimension: str) -> float:
     return float(q.to(si_unit).magnitude)
 
 
-def from_si(value_si: float, unit: str, digits: int = 6) -> str:
+def from_si(value_si: float, unit: str, digits: int = 12) -> str:
     """Format an SI value in an engineering unit, e.g. ``from_si(0.0085, 'mm') -> '8.5 mm'``."""
     ureg = registry()
     base = ureg.Quantity(1.0, unit).to_base_units()

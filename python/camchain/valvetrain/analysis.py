@@ -169,8 +169,9 @@ def analyse_camshaft(
         stresses.append(p)
         w_float, k = float_speed(resp)
         lobe_float = w_float * RPM * ratio
+        lobe_float_angle = None if k is None else float(theta_deg[k])
         if lobe_float < float_rpm:
-            float_rpm, float_angle = lobe_float, None if k is None else float(theta_deg[k])
+            float_rpm, float_angle = lobe_float, lobe_float_angle
         if limit_rpm is not None:
             checks.append(
                 Check(
@@ -180,7 +181,7 @@ def analyse_camshaft(
                     limit_rpm,
                     "rpm",
                     lobe_float >= limit_rpm,
-                    float_angle if k is None else float(theta_deg[k]),
+                    lobe_float_angle,
                     "min",
                 )
             )

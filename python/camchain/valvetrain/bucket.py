@@ -54,6 +54,7 @@ class BucketTappet:
             spring_torque=rate * (preload_length + s) * s1,
             force_static=spring,
             force_inertial=mass * s2 + self.mass * sf2,
+            loaded=lift.loaded,
             moment_arm=sf1,
             friction_arm=support,
             profile_x=x,

@@ -19,6 +19,7 @@ from camchain.config.schema import (
 from camchain.valvetrain.bucket import BucketTappet
 from camchain.valvetrain.follower import FollowerResponse
 from camchain.valvetrain.lift import (
+    TWO_PI,
     BezierLift,
     event_from_table,
     fit_bezier,
@@ -26,8 +27,6 @@ from camchain.valvetrain.lift import (
     read_lift_table,
 )
 from camchain.valvetrain.rocker import GeometryError, RollerRocker
-
-TWO_PI = 2.0 * np.pi
 
 
 def effective_modulus(a: Material, b: Material) -> float:
@@ -81,11 +80,13 @@ class Camshaft:
         return replace(self, lobes=lobes)
 
 
-def max_lift_crank_angle(kind: str, timing: float, firing_offset: float) -> float:
+def max_lift_crank_angle(kind: str, timing: float, firing_offset: float, ratio: float) -> float:
     """Crank angle of max lift from the maker's ATDC/BTDC figure (DESIGN.md 2):
-    gas-exchange TDC of cylinder 1 is at 360 crank deg."""
+    zero is firing TDC of cylinder 1, its gas-exchange TDC half a cycle later (360
+    crank deg on a four-stroke, whose cycle is ``ratio`` crank turns)."""
     sign = 1.0 if kind == "inlet" else -1.0
-    return float(np.mod(2.0 * np.pi + sign * timing + firing_offset, 4.0 * np.pi))
+    cycle = TWO_PI * ratio
+    return float(np.mod(0.5 * cycle + sign * timing + firing_offset, cycle))
 
 
 def _lift_law(cfg: LobeConfig, ratio: float, peak_cam: float, base: Path | None) -> BezierLift:
@@ -108,9 +109,9 @@ def _lift_law(cfg: LobeConfig, ratio: float, peak_cam: float, base: Path | None)
             raise ConfigError(f"('{cfg.name}').lift.file = '{lift.file}': no such file")
         try:
             angle_deg, lift_m = read_lift_table(path)
-            span_deg, u, s = event_from_table(angle_deg, lift_m)
+            span_deg, u, s = event_from_table(angle_deg, lift_m, lift.closed_below)
         except ValueError as exc:
-            raise ConfigError(f"('{cfg.name}').lift.file: {exc}") from None
+            raise ConfigError(f"('{cfg.name}').lift.file = '{lift.file}': {exc}") from None
         span = np.deg2rad(span_deg)
         duration = span / ratio if lift.angle == "crank" else span
         points = fit_bezier(u, s, lift.degree)
@@ -172,13 +173,13 @@ def _compile_lobe(
 ) -> Lobe:
     ratio = engine.crank_to_cam_ratio
     offset = engine.firing_offsets_crank[lc.cylinder - 1]
-    peak_cam = max_lift_crank_angle(lc.kind, lc.max_lift_timing_crank, offset) / ratio
+    peak_cam = max_lift_crank_angle(lc.kind, lc.max_lift_timing_crank, offset, ratio) / ratio
     lift = _lift_law(lc, ratio, peak_cam, base)
     _, max_lift = lift.peak()
     follower = _follower(lc, cfg, max_lift)
     if isinstance(follower, RollerRocker):
         try:
-            follower.rocker_angle(np.array([max_lift]))
+            follower.rocker_angle(np.array([max_lift + lift.ramp_height]))
         except GeometryError as exc:
             raise ConfigError(f"('{lc.name}').follower: {exc}") from None
     v = lc.valve

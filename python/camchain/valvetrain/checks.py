@@ -29,9 +29,11 @@ class Check:
 
 
 def float_speed(response: FollowerResponse) -> tuple[float, int | None]:
-    """Cam speed (rad/s) at which ``Fc = a + omega^2 b`` first reaches zero, and where."""
+    """Cam speed (rad/s) at which ``Fc = a + omega^2 b`` first reaches zero while the
+    valve is open, and where. (On the base circle and lash ramps no valve spring holds
+    the follower; what holds it there, if anything, is not modelled.)"""
     a, b = response.force_static, response.force_inertial
-    losing = b < 0
+    losing = (b < 0) & response.loaded
     if not np.any(losing):
         return np.inf, None
     omega = np.full_like(a, np.inf)
@@ -51,8 +53,9 @@ def hertz_stress(
     (concave profile: rho < 0). Zero where the contact is lost."""
     with np.errstate(divide="ignore"):
         curvature = 1.0 / profile_radius + 1.0 / follower_radius
-    load = np.maximum(force, 0.0)
-    return np.sqrt(load * modulus * np.maximum(curvature, 0.0) / (np.pi * width))
+    # A flat face on a concave flank (curvature < 0) is a cusp, reported by its check.
+    load_curvature = np.where(force > 0.0, force * np.maximum(curvature, 0.0), 0.0)
+    return np.sqrt(load_curvature * modulus / (np.pi * width))
 
 
 def curvature_checks(

@@ -21,6 +21,7 @@ class FollowerResponse:
     spring_torque: np.ndarray  # dV/dtheta, N m (the static torque)
     force_static: np.ndarray  # a(theta) of Fc = a + omega^2 b, N
     force_inertial: np.ndarray  # b(theta), N s^2
+    loaded: np.ndarray  # bool: valve off its seat, the spring holds the follower on the cam
     moment_arm: np.ndarray  # torque / Fc from the contact geometry, m
     friction_arm: np.ndarray  # torque / tangential contact force, m
     profile_x: np.ndarray  # cam profile in the cam frame, m

@@ -42,11 +42,11 @@ def _difference(degree: int) -> np.ndarray:
 
 def derivative_basis(degree: int, u: np.ndarray, order: int) -> np.ndarray:
     """Matrix M with ``d^k s / du^k = M @ c`` for a degree-n Bezier, exact."""
+    if order > degree:
+        return np.zeros((len(u), degree + 1))
     chain = np.eye(degree + 1)
     for k in range(order):
         chain = _difference(degree - k) @ chain
-    if order > degree:
-        return np.zeros((len(u), degree + 1))
     return bernstein(degree - order, u) @ chain
 
 
@@ -68,7 +68,9 @@ def peak_parameter(control_points: np.ndarray) -> tuple[float, float]:
     u = np.linspace(0.0, 1.0, 2001)
     s = bernstein(n, u) @ control_points
     k = int(np.argmax(s))
-    lo, hi = u[max(k - 1, 0)], u[min(k + 1, len(u) - 1)]
+    if k in (0, len(u) - 1):  # maximum at an end: no interior stationary point
+        return float(u[k]), float(s[k])
+    lo, hi = u[k - 1], u[k + 1]
     c1 = _difference(n) @ control_points
     for _ in range(60):  # bisection on the sign of ds/du
         mid = 0.5 * (lo + hi)
@@ -121,8 +123,7 @@ class BezierLift:
 
     def event_parameter(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Normalised event angle u and the mask of angles inside the event."""
-        u = np.mod(np.asarray(theta, dtype=float) - self.start, TWO_PI) / self.duration
-        return u, u <= 1.0
+        return event_parameter(theta, self.start, self.duration)
 
     def basis(self, theta: np.ndarray) -> tuple[np.ndarray, ...]:
         """Matrices mapping control points to s and its first three cam-angle
@@ -162,11 +163,15 @@ class BezierLift:
         return replace(self, control_points=np.asarray(control_points, dtype=float))
 
 
+def event_parameter(theta, start: float, duration: float) -> tuple[np.ndarray, np.ndarray]:
+    u = np.mod(np.asarray(theta, dtype=float) - start, TWO_PI) / duration
+    return u, u <= 1.0
+
+
 @lru_cache(maxsize=64)
 def _event_basis(key: tuple) -> tuple[np.ndarray, ...]:
     degree, start, duration, raw = key
-    u = np.mod(np.frombuffer(raw) - start, TWO_PI) / duration
-    inside = u <= 1.0
+    u, inside = event_parameter(np.frombuffer(raw), start, duration)
     mats = []
     for k in range(4):
         m = np.zeros((len(u), degree + 1))
@@ -197,7 +202,7 @@ def read_lift_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
                 continue
             try:
                 a, s = float(row[0]), float(row[1])
-            except ValueError:
+            except (ValueError, IndexError):
                 if angles:  # a non-numeric row after data is an error, a header is not
                     raise ValueError(f"{path}: cannot read row {row!r} as numbers") from None
                 continue
@@ -209,14 +214,21 @@ def read_lift_table(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def event_from_table(
-    angle_deg: np.ndarray, lift_m: np.ndarray
+    angle_deg: np.ndarray, lift_m: np.ndarray, closed_below: float = 0.0
 ) -> tuple[float, np.ndarray, np.ndarray]:
     """Event duration (deg, in the table's angle) and (u, lift) of every sample in it."""
     order = np.argsort(angle_deg)
     a, s = angle_deg[order], lift_m[order]
-    open_idx = np.nonzero(s > 0.0)[0]
-    if len(open_idx) == 0:
+    if s.max() <= 0.0:
         raise ValueError("lift table has no positive lift")
+    # Lift at or below ``closed_below`` counts as closed, so that measurement noise
+    # on the base circle does not stretch the event.
+    open_idx = np.nonzero(s > closed_below)[0]
+    if open_idx[0] == 0 or open_idx[-1] == len(s) - 1:
+        raise ValueError(
+            "the table must start and end with the valve closed (zero lift) so the "
+            "whole event is in it"
+        )
     first, last = max(open_idx[0] - 1, 0), min(open_idx[-1] + 1, len(a) - 1)
     a0, a1 = a[first], a[last]
     keep = slice(first, last + 1)

@@ -11,6 +11,7 @@ With ``A0 - P = L_t (cos a, sin a)`` and ``u = (cos b, sin b)`` this is
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -92,6 +93,15 @@ class RollerRocker:
         phi_half = turn * np.arcsin(0.5 * max_lift / tip_arm)
         a0 = p + _rotate(tip_arm * w, -phi_half)
         g0 = p if mass_centre is None else np.asarray(mass_centre, dtype=float)
+        # Opening the valve must push the roller away from the cam, or the cam would
+        # have to pull it: the two arms must turn the same way for both to be true.
+        roller_out = (c0 / np.hypot(*c0)) @ _perp(c0 - p)
+        tip_rate = _perp(a0 - p) @ u
+        if roller_out * tip_rate <= 0:
+            raise GeometryError(
+                "with this pivot and valve axis, opening the valve moves the roller towards "
+                "the cam centre: the roller and tip arms are on the wrong sides of the pivot"
+            )
         return cls(
             pivot=p,
             roller_centre=c0,
@@ -108,11 +118,12 @@ class RollerRocker:
     @property
     def rocker_ratio(self) -> float:
         """Valve lift per roller lift along the base-circle normal, at the start of lift."""
-        ds_dphi = self._tip_rate(0.0)
+        length, d0 = self.tip_geometry
         n = self.roller_centre / np.hypot(*self.roller_centre)
         dc_dphi = _perp(self.roller_centre - self.pivot)
-        return float(abs(ds_dphi / (n @ dc_dphi)))
+        return float(-length * np.sin(d0) / (n @ dc_dphi))
 
+    @cached_property
     def tip_geometry(self) -> tuple[float, float]:
         """(L_t, d0) of ``s(phi) = L_t (cos(d0 + phi) - cos d0)``."""
         a0 = self.tip_centre - self.pivot
@@ -123,19 +134,19 @@ class RollerRocker:
 
     def valve_lift(self, phi):
         """s(phi): valve lift produced by rocker angle phi."""
-        length, d0 = self.tip_geometry()
+        length, d0 = self.tip_geometry
         return length * (np.cos(d0 + phi) - np.cos(d0))
-
-    def _tip_rate(self, phi):
-        length, d0 = self.tip_geometry()
-        return -length * np.sin(d0 + phi)
 
     def rocker_angle(self, s: np.ndarray) -> np.ndarray:
         """phi(s), closed-form inverse of the tip kinematics."""
-        length, d0 = self.tip_geometry()
+        length, d0 = self.tip_geometry
         g = s / length + np.cos(d0)
         if np.any(np.abs(g) > 1.0):
-            raise GeometryError("lift exceeds what the tip arm can produce")
+            reach = length * (1.0 - np.cos(d0))
+            raise GeometryError(
+                f"follower travel {np.max(s) * 1e3:.3f} mm exceeds what the tip arm "
+                f"({length * 1e3:.2f} mm) can produce ({reach * 1e3:.3f} mm)"
+            )
         return np.sign(d0) * np.arccos(g) - d0
 
     def respond(
@@ -153,7 +164,7 @@ class RollerRocker:
         s, s1, s2 = lift.s, lift.ds, lift.d2s
         # The rocker follows the cam through the lash ramps; the valve only in the event.
         sf, sf1, sf2 = lift.follower_travel()
-        length, d0 = self.tip_geometry()
+        length, d0 = self.tip_geometry
         phi = self.rocker_angle(sf)
         ds_dphi = -length * np.sin(d0 + phi)
         d2s_dphi2 = -length * np.cos(d0 + phi)
@@ -196,6 +207,7 @@ class RollerRocker:
             spring_torque=rate * (preload_length + s) * s1,
             force_static=force_static,
             force_inertial=force_inertial,
+            loaded=lift.loaded,
             moment_arm=rotation * _cross(c, normal),
             friction_arm=np.abs(np.sum(contact * normal, axis=0)),
             profile_x=cam_x,
