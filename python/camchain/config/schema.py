@@ -88,7 +88,7 @@ class RollerRockerConfig(StrictModel):
     pivot: tuple[Length, Length]
     roller_arm: Annotated[Length, Positive]
     tip_arm: Annotated[Length, Positive]
-    tip_radius: Annotated[Length, Positive]
+    tip_radius: Annotated[Length, Positive]  # on a flat stem end it moves no lift
     roller_radius: Annotated[Length, Positive]
     roller_width: Annotated[Length, Positive]
     inertia: Annotated[Inertia, NonNegative]
@@ -105,7 +105,7 @@ class BucketTappetConfig(StrictModel):
     mass: Annotated[Mass, NonNegative]  # per tappet
     lobe_width: Annotated[Length, Positive]
     face_margin: Annotated[Length, NonNegative] = 1.0e-3
-    offset: Length = 0.0
+    offset: Length = 0.0  # tappet axis from the cam centre, along +x of the cam frame
     sliding_friction: Annotated[float, Field(ge=0, le=0.5)] = 0.0
     material: Material = Material()
 

@@ -277,7 +277,8 @@ def analyse_engine(engine, speeds_rpm=None, n_points: int = DEFAULT_POINTS):
 @dataclass(frozen=True)
 class CamLoadTable:
     """The valve-train load of one camshaft for the chain-drive solver (DESIGN.md 3.1):
-    ``T = J alpha + J'/2 omega^2 + V'`` stays exact when the cam speed fluctuates."""
+    ``T = J alpha + J'/2 omega^2 + V'`` stays exact when the cam speed fluctuates.
+    Bearing friction is carried; cam-follower friction is not (it needs Fc)."""
 
     name: str
     cam_angle_rad: np.ndarray  # periodic grid over [0, 2 pi)
