@@ -1,3 +1,54 @@
 """Typed stub of the Rust extension camchain._core."""
 
+import numpy as np
+import numpy.typing as npt
+
 __version__: str
+
+class Simulation:
+    """A compiled chain-drive model (camchain-core) with its state, step and recorder."""
+
+    def __init__(
+        self, spec_json: str, dt: float | None = None, safety: float | None = None
+    ) -> None:
+        """Build from the JSON model spec (SI). Raises ValueError for a bad spec."""
+
+    @property
+    def dt(self) -> float: ...
+    @property
+    def dt_reason(self) -> str: ...
+    @property
+    def dt_limit(self) -> float: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def n_links(self) -> int: ...
+    @property
+    def pitch_radii(self) -> list[float]: ...
+    @property
+    def status(self) -> str:
+        """'running' or 'diverged'."""
+    @property
+    def diagnostic(self) -> str | None:
+        """What diverged, where and when; None while running."""
+    def set_recording(self, every: int, start_time: float) -> None: ...
+    def relax(self, damping_rate: float, max_steps: int, speed_tol: float) -> tuple[int, float, bool]:
+        """Static pre-load: (steps, max link speed [m/s], converged)."""
+    def set_belt_velocity(self) -> None: ...
+    def run(self, n_steps: int) -> int:
+        """Run up to n steps (GIL released); returns the steps taken."""
+    def energy(self) -> float: ...
+    def state(self) -> dict[str, npt.NDArray[np.float64] | float]: ...
+    def set_links(
+        self,
+        x: list[float],
+        y: list[float],
+        angle: list[float],
+        vx: list[float] | None = None,
+        vy: list[float] | None = None,
+        omega: list[float] | None = None,
+    ) -> None: ...
+    def records(self) -> dict[str, npt.NDArray[np.float64]]:
+        """time (n,), per-joint / per-body arrays (n, k)."""

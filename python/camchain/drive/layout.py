@@ -230,8 +230,20 @@ def _closure(cfg: DriveConfig, guide_angles: dict[str, float], pitch_eff: float)
     """Path, and the arc length by which n chords overshoot the closed path."""
     pts, touched = belt_path(_circles(cfg, guide_angles, pitch_eff), cfg.sense)
     poly = Polyline(pts)
-    _, s_end = poly.chord_walk(0.0, pitch_eff, cfg.chain.links)
-    return poly, touched, s_end - poly.length
+    s0 = _driver_exit(cfg, poly, pitch_eff)
+    _, s_end = poly.chord_walk(s0, pitch_eff, cfg.chain.links)
+    return poly, touched, s_end - s0 - poly.length
+
+
+def _driver_exit(cfg: DriveConfig, poly: Polyline, pitch_eff: float) -> float:
+    """Arc position where the chain leaves the driver (thesis fig. 12 numbering)."""
+    driver = next(s for s in cfg.sprockets if s.driver)
+    r_driver = pitch_eff / (2 * math.sin(math.pi / driver.teeth))
+    radius = np.hypot(*(poly.pts[:-1] - np.array(driver.centre)).T)
+    idx = np.nonzero(np.abs(radius - r_driver) < 1e-7)[0]
+    breaks = np.nonzero(np.diff(idx) > 1)[0]
+    last = idx[breaks[0]] if len(breaks) else idx[-1]
+    return float(poly.s[last])
 
 
 def tensioned_guide(cfg: DriveConfig) -> GuideConfig | None:
@@ -293,15 +305,7 @@ def assemble(cfg: DriveConfig) -> Wrap:
 def _place(cfg, poly: Polyline, touched, angles, pitch_eff) -> Wrap:
     chain = cfg.chain
     n = chain.links
-    driver = next(s for s in cfg.sprockets if s.driver)
-    # Start at the point where the chain leaves the driver (thesis fig. 12 numbering).
-    r_driver = pitch_eff / (2 * math.sin(math.pi / driver.teeth))
-    on_driver = np.abs(np.hypot(*(poly.pts[:-1] - np.array(driver.centre)).T) - r_driver) < 1e-7
-    idx = np.nonzero(on_driver)[0]
-    # Last path point on the driver arc in travel order.
-    breaks = np.nonzero(np.diff(idx) > 1)[0]
-    last = idx[breaks[0]] if len(breaks) else idx[-1]
-    pins, _ = poly.chord_walk(float(poly.s[last]), pitch_eff, n)
+    pins, _ = poly.chord_walk(_driver_exit(cfg, poly, pitch_eff), pitch_eff, n)
     # Spread the closing error (below a pitch) evenly over all joints.
     error = pins[-1] - pins[0]
     pins = pins - np.outer(np.arange(n + 1) / n, error)

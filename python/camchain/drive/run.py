@@ -20,6 +20,11 @@ RELAX_TIME = 0.05
 RELAX_SPEED_TOL = 1e-3
 
 
+#: Progress line on stderr at most this often [s of wall time]; steps per chunk.
+PROGRESS_INTERVAL = 1.0
+CHUNK_STEPS = 20000
+
+
 class DriveDiverged(RuntimeWarning):
     """A run stopped early; its Dataset holds what was computed."""
 
@@ -72,7 +77,7 @@ def simulate(
     sim.set_belt_velocity()
     sim.set_recording(every, settle)
     total = math.ceil(t_end / sim.dt)
-    chunk = max(1, min(total, 20000))
+    chunk = max(1, min(total, CHUNK_STEPS))
     start = wallclock.perf_counter()
     last_report = start
     done = 0
@@ -83,7 +88,7 @@ def simulate(
         if taken < n:
             break
         now = wallclock.perf_counter()
-        if progress and now - last_report > 1.0:
+        if progress and now - last_report >= PROGRESS_INTERVAL:
             last_report = now
             print(
                 f"\rdrive: t = {sim.time:.4f} / {t_end:.4f} s ({100 * done / total:.0f} %), "
@@ -93,7 +98,7 @@ def simulate(
                 flush=True,
             )
     wall = wallclock.perf_counter() - start
-    if progress and wall > 1.0:
+    if progress and last_report > start:
         print(file=sys.stderr)
     attrs = {
         "crank_speed_rpm": omega * 60 / (2 * math.pi),

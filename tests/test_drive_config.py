@@ -1,0 +1,117 @@
+"""Drive config: validation names the field, value and rule; layout and assembly."""
+
+import math
+
+import numpy as np
+import pytest
+
+from camchain.config.base import ConfigError
+from camchain.config.drive import load_drive
+from camchain.drive import compile_drive
+from camchain.drive.cases import TW550_DRIVE_TOML, tw550_drive, two_sprocket_drive
+
+
+def _tw550_data():
+    import tomllib
+
+    return tomllib.loads(TW550_DRIVE_TOML)
+
+
+def test_tw550_drive_validates_in_si():
+    cfg = tw550_drive()
+    assert cfg.chain.pitch == pytest.approx(6.35e-3)
+    assert cfg.chain.link_mass == pytest.approx(2.2e-3)
+    assert cfg.chain.bushing.stiffness == pytest.approx(5e7)
+    assert cfg.run.crank_speed == pytest.approx(6000 * 2 * math.pi / 60)
+    assert cfg.sense == -1.0  # clockwise crank
+
+
+def test_unknown_key_is_named():
+    data = _tw550_data()
+    data["chain"]["colour"] = "blue"
+    with pytest.raises(ConfigError, match="chain.colour"):
+        load_drive(data)
+
+
+def test_missing_unit_is_named_with_an_example():
+    data = _tw550_data()
+    data["chain"]["pitch"] = 6.35
+    with pytest.raises(ConfigError, match=r"chain\.pitch.*missing unit"):
+        load_drive(data)
+
+
+def test_free_sprocket_without_inertia_is_refused():
+    data = _tw550_data()
+    del data["sprockets"][1]["inertia"]
+    with pytest.raises(ConfigError, match="inlet.*inertia"):
+        load_drive(data)
+
+
+def test_exactly_one_driver():
+    data = _tw550_data()
+    data["sprockets"][1]["driver"] = True
+    with pytest.raises(ConfigError, match=r"exactly one driver sprocket, got \['crank', 'inlet'\]"):
+        load_drive(data)
+
+
+def test_tensioner_must_push_a_pivoting_guide():
+    data = _tw550_data()
+    data["tensioners"][0]["guide"] = "tight_guide"
+    with pytest.raises(ConfigError, match="fixed"):
+        load_drive(data)
+
+
+def test_a_chain_that_cannot_wrap_names_the_numbers():
+    data = _tw550_data()
+    data["chain"]["links"] = 120
+    cfg = load_drive(data)
+    with pytest.raises(ConfigError, match=r"120 links of 6.35 mm cannot wrap"):
+        compile_drive(cfg)
+
+
+def test_fixed_centre_drive_with_wrong_length_names_both_lengths():
+    cfg = two_sprocket_drive(links=40)
+    data = cfg.model_dump(mode="json")
+    data["chain"]["links"] = 44
+    with pytest.raises(ConfigError, match=r"44 links .* do not fit the path"):
+        compile_drive(load_drive(data))
+
+
+def test_missing_cam_load_is_named():
+    cfg = two_sprocket_drive()
+    data = cfg.model_dump(mode="json")
+    data["sprockets"][1]["load"] = {"kind": "valve_train", "camshaft": "exhaust"}
+    with pytest.raises(ConfigError, match="exhaust"):
+        compile_drive(load_drive(data))
+
+
+def test_tw550_assembly_closes_with_the_plunger_in_its_stroke():
+    cfg = tw550_drive()
+    model = compile_drive(cfg)
+    wrap = model.wrap
+    pitch_eff = cfg.chain.pitch + cfg.chain.bushing.clearance
+    gaps = np.hypot(*np.diff(wrap.pins, axis=0).T)
+    # Closing error spread over all joints stays far below the clearance.
+    assert np.abs(gaps - pitch_eff).max() < 0.1 * cfg.chain.bushing.clearance
+    assert set(wrap.touched) >= {"crank", "inlet", "exhaust", "slack_guide"}
+    (x,) = wrap.plunger_x
+    assert 0 < x < cfg.tensioners[0].stroke
+    # The layout was chosen so 132 links wrap with the plunger near mid-stroke.
+    assert x == pytest.approx(cfg.tensioners[0].stroke / 2, abs=1.5e-3)
+    assert model.free_plunger_travel[0] == pytest.approx(cfg.tensioners[0].stroke - x)
+
+
+def test_pins_on_a_sprocket_sit_at_its_teeth():
+    cfg = tw550_drive()
+    model = compile_drive(cfg)
+    pins = model.wrap.pins[:-1]
+    for k, s in enumerate(cfg.sprockets):
+        rel = pins - np.array(s.centre)
+        r = np.hypot(*rel.T)
+        pitch_eff = cfg.chain.pitch + cfg.chain.bushing.clearance
+        r_eff = pitch_eff / (2 * math.sin(math.pi / s.teeth))
+        on = np.abs(r - r_eff) < 1e-6
+        assert on.sum() >= 5, s.name
+        rel_angle = np.arctan2(rel[on, 1], rel[on, 0]) - model.wrap.sprocket_angle[k]
+        frac = rel_angle / (2 * math.pi / s.teeth)
+        assert np.abs(frac - np.round(frac)).max() < 1e-3, s.name
