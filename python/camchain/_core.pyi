@@ -34,7 +34,9 @@ class Simulation:
     def diagnostic(self) -> str | None:
         """What diverged, where and when; None while running."""
     def set_recording(self, every: int, start_time: float) -> None: ...
-    def relax(self, damping_rate: float, max_steps: int, speed_tol: float) -> tuple[int, float, bool]:
+    def relax(
+        self, damping_rate: float, max_steps: int, speed_tol: float
+    ) -> tuple[int, float, bool]:
         """Static pre-load: (steps, max link speed [m/s], converged)."""
     def set_belt_velocity(self) -> None: ...
     def run(self, n_steps: int) -> int:
