@@ -206,7 +206,10 @@ fn tooth_contacts(m: &Model, d: &mut Data) {
             // Nearest tooth from the pin's angle in the sprocket frame.
             let bu = rel[0] * cphi + rel[1] * sphi;
             let bw = -rel[0] * sphi + rel[1] * cphi;
-            let kk = ((fast_atan2(bw, bu) * per_tooth + 0.5 + 4.0 * z as f64) as usize) % z;
+            let mut kk = (fast_atan2(bw, bu) * per_tooth + 0.5 + z as f64) as usize;
+            while kk >= z {
+                kk -= z;
+            }
             let (ck, sk) = (sp.tooth_cos[kk], sp.tooth_sin[kk]);
             let eu = [cphi * ck - sphi * sk, sphi * ck + cphi * sk];
             let ew = [-sense * eu[1], sense * eu[0]];
@@ -334,7 +337,14 @@ fn guide_contacts(m: &Model, d: &mut Data) {
         let mut normal_sum = 0.0;
         for shoe in &guide.shoes {
             let s = place(guide, shoe, ca, sa);
+            // Links whose centre is far from the shoe cannot touch it.
+            let mid = add(s.centre, scale(s.mid_dir, s.radius));
+            let reach = s.radius * (1.0 - s.cos_half * s.cos_half).sqrt() + 2.0 * m.pitch;
+            let reach2 = reach * reach;
             for i in 0..n {
+                if (d.x[i] - mid[0]).powi(2) + (d.y[i] - mid[1]).powi(2) > reach2 {
+                    continue;
+                }
                 let ex = [d.cs[i], d.sn[i]];
                 // Back of the plate: outward of the pitch line.
                 let back = [d.x[i] + sense * b * d.sn[i], d.y[i] - sense * b * d.cs[i]];
