@@ -32,7 +32,6 @@ from scipy.optimize import differential_evolution, minimize
 
 from camchain.config.base import ConfigError
 from camchain.valvetrain.analysis import cam_grid, cam_speed
-from camchain.valvetrain.bspline import BSplineLift
 from camchain.valvetrain.camshaft import Camshaft, Lobe
 from camchain.valvetrain.lift import BOUNDARY_ZEROS, TWO_PI, BezierLift, elevate
 from camchain.valvetrain.rocker import RollerRocker
@@ -74,11 +73,10 @@ class DesignSettings:
     area_tolerance: float = 0.0  # relative lift-area loss allowed per lobe
     precision_points: tuple[PrecisionPoint, ...] = ()
     mix_weight: float = 0.5  # weight of the RMS ratio in "mix" (the rest on peak)
-    n_points: int = 1440  # cam grid of the optimiser (the check uses its own)
+    n_points: int = 720  # cam grid of the optimiser (the check samples its own)
     n_starts: int = 4
     seed: int = 0
     margin: float = 2.0e-3  # relative margin on speed, stress and radius limits
-    bspline_control: int | None = None  # B-spline of this many coefficients (bound)
 
 
 @dataclass(frozen=True)
@@ -108,9 +106,9 @@ class CamshaftDesign:
 # ---------------------------------------------------------------- lift parametrisation
 
 
-def design_lift(lobe: Lobe, settings: DesignSettings):
-    """The baseline lift of ``lobe`` on the design law: Bezier elevated to
-    ``settings.degree`` (exactly the same curve), or the B-spline of the bound."""
+def design_lift(lobe: Lobe, settings: DesignSettings) -> BezierLift:
+    """The lift of ``lobe`` degree-elevated to ``settings.degree``: exactly the same
+    curve, with more control points to move."""
     lift = lobe.lift
     if settings.degree < lift.degree:
         raise ConfigError(
@@ -118,18 +116,11 @@ def design_lift(lobe: Lobe, settings: DesignSettings):
             f"lift; the design degree must be >= {lift.degree} (degree elevation keeps "
             "the curve, a lower degree would change it)"
         )
-    if settings.degree < 2 * BOUNDARY_ZEROS + 1:
-        raise ConfigError(f"--degree {settings.degree}: needs at least {2 * BOUNDARY_ZEROS + 1}")
-    bezier = BezierLift(elevate(lift.control_points, settings.degree), lift.start, lift.duration)
-    if settings.bspline_control is None:
-        return bezier
-    return BSplineLift.from_bezier(bezier, settings.bspline_control)
+    return lift.with_control_points(elevate(lift.control_points, settings.degree))
 
 
-def area_weights(lift) -> np.ndarray:
-    """w with ``integral of s d(theta) over the event = w @ c`` (exact)."""
-    if isinstance(lift, BSplineLift):
-        return lift.area_weights()
+def area_weights(lift: BezierLift) -> np.ndarray:
+    """w with ``integral of s d(theta) over the event = w @ c`` (exact for a Bezier)."""
     n = lift.degree
     return np.full(n + 1, lift.duration / (n + 1))
 
@@ -168,7 +159,7 @@ def _wrap_near(angle: float, reference: float) -> float:
 @dataclass
 class _LobeBlock:
     lobe: Lobe
-    lift: object  # BezierLift | BSplineLift on the design law (the start)
+    lift: BezierLift  # the start, on the design degree
     inner: slice  # free coefficients
     null: np.ndarray  # Z (n_inner, n_y)
     particular: np.ndarray  # c_p, full coefficient vector
@@ -176,6 +167,7 @@ class _LobeBlock:
     idx: np.ndarray  # grid indices inside the event
     mats: tuple[np.ndarray, ...]  # (N_e, n_y): d s^(k) / d y on the event points
     offsets: tuple[np.ndarray, ...]  # s^(k) of c_p on the event points
+    ramp: tuple[np.ndarray, ...]  # lash-ramp travel r, r', r'' on the event points
     lin_rows: list  # (name, A (m, n_y), b (m,)) with A y + b >= 0
     max_lift: float
     force_ref: float
@@ -211,9 +203,16 @@ def _equalities(block_lift, lobe: Lobe, settings: DesignSettings, ratio: float, 
 
 
 def _lobe_block(
-    lobe: Lobe, settings: DesignSettings, theta: np.ndarray, ratio: float, y_start: int
+    lobe: Lobe,
+    start: Lobe,
+    settings: DesignSettings,
+    theta: np.ndarray,
+    ratio: float,
+    y_start: int,
 ) -> _LobeBlock:
-    lift = design_lift(lobe, settings)
+    """``lobe`` is the reference (max lift, area, timing come from it), ``start`` the
+    design the variables start from."""
+    lift = design_lift(start, settings)
     n = len(lift.control_points)
     inner = slice(BOUNDARY_ZEROS, n - BOUNDARY_ZEROS)
     base_oc = check_lift_angles(lobe.lift, settings.check_lift)
@@ -262,6 +261,7 @@ def _lobe_block(
         idx,
         mats,
         offsets,
+        tuple(lift.ramp(theta[idx])),
         [],
         max_lift,
         force_ref,
@@ -316,12 +316,12 @@ class _Problem:
         ratio = cam.crank_to_cam_ratio
         self.theta = cam_grid(settings.n_points)
         self.blocks = []
-        start = 0
+        start_y = 0
         for lobe in cam.lobes:
-            block = _lobe_block(lobe, settings, self.theta, ratio, start)
+            block = _lobe_block(lobe, lobe, settings, self.theta, ratio, start_y)
             self.blocks.append(block)
-            start = block.y_slice.stop
-        self.ny = start
+            start_y = block.y_slice.stop
+        self.ny = start_y
         self.uses_peak = settings.objective in ("peak", "mix")
         self.nx = self.ny + (1 if self.uses_peak else 0)
         grow = 1.0 + settings.margin
@@ -340,6 +340,23 @@ class _Problem:
         self.j0 = self._moments(y0)[0]
         torque0 = self._torque(y0)[0]
         self.peak0 = float(np.max(np.abs(torque0)))
+        self.scaling = self._preconditioner(y0)
+
+    def _preconditioner(self, y):
+        """S with y = S z so that the Gauss-Newton Hessian of J/J0 is about the identity
+        in z: SLSQP then needs ~15 instead of ~170 iterations. Directions the objective
+        hardly sees are floored so they stay usable by the constraints."""
+        _, _, dp, dq = self._pq(y)
+        dp, dq = dp - dp.mean(axis=0), dq - dq.mean(axis=0)
+        h = dp.T @ dp + self.m2 * (dp.T @ dq + dq.T @ dp) + self.m4 * dq.T @ dq
+        lam, vec = np.linalg.eigh(2.0 * h / (len(self.theta) * self.j0))
+        lam = np.maximum(lam, 1e-4 * lam.max())
+        # Box in the eigenbasis, far outside any sensible design: it only keeps SLSQP's
+        # steps finite where its quadratic model is poor. (A high-degree Bezier needs
+        # alternating control points of ~50 max lifts.)
+        reach = 200.0 * max(b.max_lift for b in self.blocks) / VARIABLE_SCALE
+        self.z_bound = reach * np.sqrt(lam)
+        return vec / np.sqrt(lam)
 
     # -- evaluation of all lobes at y, cached per y
     def _eval(self, y):
@@ -350,7 +367,7 @@ class _Problem:
         for b in self.blocks:
             yb = y[b.y_slice]
             s, s1, s2 = (m @ yb + o for m, o in zip(b.mats, b.offsets, strict=True))
-            out.append(terms_with_partials(b.lobe, s, s1, s2))
+            out.append(terms_with_partials(b.lobe, s, s1, s2, b.ramp))
         self._cache_key, self._cache = key, out
         return out
 
@@ -543,6 +560,14 @@ class _Problem:
         t = float(np.max(np.abs(self._torque(y)[0]))) / self.peak0
         return np.append(y, t)
 
+    def y_of(self, other: Camshaft) -> np.ndarray:
+        """Variables of a design that meets the same precision points (projected)."""
+        y = np.zeros(self.ny)
+        for b, lobe in zip(self.blocks, other.lobes, strict=True):
+            c = design_lift(lobe, self.settings).control_points
+            y[b.y_slice] = b.null.T @ (c - b.particular)[b.inner] / VARIABLE_SCALE
+        return y
+
     def lobes_at(self, y) -> tuple[Lobe, ...]:
         out = []
         for b in self.blocks:
@@ -569,33 +594,67 @@ def _worst_by_group(problem: _Problem, x) -> dict[str, float]:
     return worst
 
 
+class _Scaled:
+    """The problem in the preconditioned variables x' = (z, [t]), x = (S z, [t])."""
+
+    def __init__(self, problem: _Problem):
+        self.p = problem
+        self.full = np.eye(problem.nx)
+        self.full[: problem.ny, : problem.ny] = problem.scaling
+        self.inverse = np.linalg.inv(self.full)
+
+    def to_x(self, xs):
+        return self.full @ xs
+
+    def objective(self, xs):
+        f, g = self.p.objective(self.to_x(xs))
+        return f, self.full.T @ g
+
+    def constraints(self, xs):
+        return self.p.constraints(self.to_x(xs))
+
+    def constraints_jac(self, xs):
+        return self.p.constraints_jac(self.to_x(xs)) @ self.full
+
+
 def _slsqp(problem: _Problem, x0, maxiter=300):
-    cons = [{"type": "ineq", "fun": problem.constraints, "jac": problem.constraints_jac}]
-    return minimize(
-        problem.objective,
-        x0,
+    """SLSQP from x0 in the preconditioned variables -> (x, iterations, message)."""
+    sc = _Scaled(problem)
+    cons = [{"type": "ineq", "fun": sc.constraints, "jac": sc.constraints_jac}]
+    bounds = [(-b, b) for b in problem.z_bound] + [(None, None)] * (problem.nx - problem.ny)
+    z0 = sc.inverse @ x0
+    z0[: problem.ny] = np.clip(z0[: problem.ny], -problem.z_bound, problem.z_bound)
+    res = minimize(
+        sc.objective,
+        z0,
         jac=True,
         method="SLSQP",
         constraints=cons,
+        bounds=bounds,
         options={"maxiter": maxiter, "ftol": 1e-10},
     )
+    return sc.to_x(res.x), int(res.nit), str(res.message)
 
 
 def _global_search(problem: _Problem, seed: int):
-    """Differential evolution on a penalty function, then polished by SLSQP."""
+    """Differential evolution on a penalty function (on a coarser grid, same variables:
+    the null space does not depend on the grid), then polished by SLSQP."""
     bound = 3.0 * max(b.max_lift for b in problem.blocks) / VARIABLE_SCALE
+    coarse = _Problem(problem.cam, replace(problem.settings, n_points=240))
 
     def penalised(y):
-        x = problem.start_x(y)
-        g = problem.constraints(x)
-        return problem.objective(x)[0] + 1e3 * float(np.sum(np.minimum(g, 0.0) ** 2))
+        x = coarse.start_x(y)
+        with np.errstate(invalid="ignore"):
+            g = coarse.constraints(x)
+            value = coarse.objective(x)[0] + 1e3 * float(np.sum(np.minimum(g, 0.0) ** 2))
+        return value if np.isfinite(value) else 1e30
 
     de = differential_evolution(
         penalised,
         [(-bound, bound)] * problem.ny,
         seed=seed,
-        maxiter=60,
-        popsize=8,
+        maxiter=30,
+        popsize=6,
         tol=1e-8,
         polish=False,
         init="sobol",
@@ -630,33 +689,57 @@ def _phase_one(problem: _Problem, x0):
     return res.x[:-1]
 
 
-def optimize_camshaft(cam: Camshaft, settings: DesignSettings) -> CamshaftDesign:
-    """The camshaft whose lobes minimise the objective under every rule."""
+def optimize_camshaft(
+    cam: Camshaft,
+    settings: DesignSettings,
+    extra_starts: tuple[Camshaft, ...] = (),
+    from_baseline: bool = True,
+) -> CamshaftDesign:
+    """The camshaft whose lobes minimise the objective under every rule. ``cam`` is the
+    baseline (the rules refer to it, and it is the first start unless
+    ``from_baseline`` is False); ``extra_starts`` are further start designs (e.g. the
+    design optimum for the bound study)."""
     problem = _Problem(cam, settings)
     rng = np.random.default_rng(settings.seed)
     y0 = np.zeros(problem.ny)
-    origins = [("start design", y0)]
+    origins = [("start design", y0)] if from_baseline else []
+    for k, other in enumerate(extra_starts):
+        origins.append((f"given start {k + 1}", problem.y_of(other)))
     for k in range(max(settings.n_starts - 1, 0)):
         origins.append((f"random start {k + 1}", rng.normal(0.0, 0.3, problem.ny)))
-    results, best = [], None
-    for origin, y in origins:
-        res = _slsqp(problem, problem.start_x(y))
-        viol = _max_violation(problem, res.x)
-        obj = problem.objective(res.x)[0]
-        results.append(StartResult(obj, viol, int(res.nit), str(res.message), origin))
+    results, best, tried = [], None, []
+
+    def attempt(x0, origin, solve=_slsqp):
+        nonlocal best
+        x, nit, message = solve(problem, x0)
+        finite = bool(np.all(np.isfinite(x)))
+        viol = _max_violation(problem, x) if finite else np.inf
+        obj = problem.objective(x)[0] if finite else np.inf
+        results.append(StartResult(obj, viol, nit, message, origin))
         if viol <= FEASIBLE and (best is None or obj < best[0]):
-            best = (obj, res.x)
+            best = (obj, x)
+        if finite:
+            tried.append(x)
+        return x if finite else problem.start_x(y0)
+
+    for origin, y in origins:
+        attempt(problem.start_x(y), origin)
     used_global = False
     if best is None:
-        used_global = True
-        res = _global_search(problem, settings.seed)
-        viol = _max_violation(problem, res.x)
-        obj = problem.objective(res.x)[0]
-        results.append(StartResult(obj, viol, int(res.nit), str(res.message), "global search"))
-        if viol <= FEASIBLE:
-            best = (obj, res.x)
+        # No start ended feasible: the least-infeasible design from the least-violating
+        # end point; if that is still infeasible, the global search is the last resort.
+        ends = [problem.start_x(y0)] + [r for r in tried]
+        x_least = _phase_one(problem, min(ends, key=lambda x: _max_violation(problem, x)))
+        if _max_violation(problem, x_least) <= FEASIBLE:
+            attempt(x_least, "least-infeasible point")
+        else:
+            used_global = True
+            x_global = attempt(None, "global search", lambda p, _: _global_search(p, settings.seed))
+            x_least = _phase_one(problem, x_global)
+            if _max_violation(problem, x_least) <= FEASIBLE:
+                attempt(x_least, "least-infeasible point after the global search")
     if best is None:
-        raise ConfigError(_infeasible_message(problem, _phase_one(problem, problem.start_x(y0))))
+        raise ConfigError(_infeasible_message(problem, x_least))
     x = best[1]
     # Never worse than a feasible start: keep the start if no start improved on it.
     x_start = problem.start_x(y0)
@@ -676,47 +759,81 @@ def optimize_camshaft(cam: Camshaft, settings: DesignSettings) -> CamshaftDesign
     )
 
 
+_SHOW = {"Pa": (1e-6, "MPa"), "m": (1e3, "mm"), "rad": (180.0 / np.pi, "deg"), "rpm": (1.0, "rpm")}
+
+
 def _infeasible_message(problem: _Problem, x) -> str:
-    """Name the rule the least-infeasible design breaks most, in engineering units."""
-    from camchain.valvetrain.checks import float_speed
+    """Which rules the least-infeasible design breaks and by how much (checked by the
+    analysis, in engineering units), and the highest SL any lift of this degree meets."""
+    from camchain.valvetrain.analysis import analyse_camshaft
 
     s = problem.settings
-    worst = _worst_by_group(problem, x)
-    key = min(worst, key=worst.get)
-    lobe_name, rule = key.split(".", 1)
-    lobes = {lobe.name: lobe for lobe in problem.lobes_at(x[: problem.ny])}
-    theta = problem.theta
-    if rule == "float_speed":
-        lobe = lobes[lobe_name]
-        w, _ = float_speed(lobe.respond(theta))
-        reach = w * 60.0 / TWO_PI * problem.cam.crank_to_cam_ratio
-        # the best float speed with every other rule held
-        reach = max(reach, _best_float_speed(problem, x, lobe_name))
-        return (
-            f"impossible request: float speed >= SL {s.limit_rpm:.0f} rpm (lobe '{lobe_name}') "
-            f"cannot be met: the best lift found that keeps the other rules reaches "
-            f"{reach:.0f} rpm, {s.limit_rpm - reach:.0f} rpm short "
-            f"({100 * (s.limit_rpm - reach) / s.limit_rpm:.1f} % below SL)"
-        )
-    return (
-        f"impossible request: rule '{rule}' of lobe '{lobe_name}' cannot be met: the "
-        f"least-infeasible design still misses it by {100 * -worst[key]:.2f} % of its "
-        f"scale (with SL {s.limit_rpm:.0f} rpm)"
+    cam = problem.cam.with_lobes(problem.lobes_at(x[: problem.ny]))
+    analysis = analyse_camshaft(
+        cam, [s.design_rpm], s.n_points, idle_rpm=s.idle_rpm, limit_rpm=s.limit_rpm
     )
+    parts = []
+    for c in analysis.summary.checks:
+        if not c.holds:
+            scale, unit = _SHOW.get(c.unit, (1.0, c.unit))
+            rel = "<" if c.kind == "min" else ">"
+            short = abs(c.value - c.limit) * scale
+            parts.append(
+                f"{c.name} of lobe '{c.lobe}' {c.value * scale:.1f} {unit} {rel} "
+                f"{c.limit * scale:.1f} {unit} (off by {short:.1f} {unit})"
+            )
+    worst = _worst_by_group(problem, x)
+    for key, value in sorted(worst.items(), key=lambda kv: kv[1]):
+        lobe, rule = key.split(".", 1)
+        if value < -FEASIBLE and rule not in {c.name for c in analysis.summary.checks}:
+            parts.append(f"{rule} of lobe '{lobe}' (off by {100 * -value:.3g} % of its limit)")
+    if not parts:
+        parts.append("no rule by more than the optimiser's tolerance")
+    message = (
+        f"impossible request: no degree-{s.degree} lift meets every rule with SL "
+        f"{s.limit_rpm:.0f} rpm; the least-infeasible lift found fails " + "; ".join(parts)
+    )
+    best_sl = _highest_feasible_limit(problem)
+    if best_sl is None:
+        message += ". The rules cannot be met at any SL above idle."
+    else:
+        message += (
+            f". The highest SL any lift of this degree meets with every other rule held is "
+            f"about {best_sl:.0f} rpm ({s.limit_rpm - best_sl:.0f} rpm short of the request)."
+        )
+    return message
 
 
-def _best_float_speed(problem: _Problem, x0, lobe_name: str) -> float:
-    """Highest float speed (engine rpm) of ``lobe_name`` with every other rule met:
-    bisection on SL with a feasibility solve at each step."""
+def _highest_feasible_limit(problem: _Problem) -> float | None:
+    """Highest SL (engine rpm) for which a lift meeting every rule is found: bisection
+    between idle and the requested SL with a least-infeasibility solve at each step."""
     s = problem.settings
-    lo, hi = 0.0, s.limit_rpm
-    x_try = x0
-    for _ in range(12):
+
+    def feasible(limit_rpm: float) -> bool:
+        # a coarser grid: this only estimates how far off the request is
+        trial = _Problem(problem.cam, replace(s, limit_rpm=limit_rpm, n_points=360))
+        x = _phase_one(trial, trial.start_x(np.zeros(trial.ny)))
+        return _max_violation(trial, x) <= FEASIBLE
+
+    lo, hi = s.idle_rpm, s.limit_rpm
+    if not feasible(lo):
+        return None
+    while hi - lo > 5e-3 * s.limit_rpm:
         mid = 0.5 * (lo + hi)
-        trial = _Problem(problem.cam, replace(s, limit_rpm=mid, margin=0.0, n_starts=1))
-        x_try = _phase_one(trial, trial.start_x(np.zeros(trial.ny)))
-        if _max_violation(trial, x_try) <= FEASIBLE:
-            lo = mid
-        else:
-            hi = mid
+        lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
     return lo
+
+
+BOUND_DEGREE = 40
+
+
+def bound_camshaft(
+    cam: Camshaft, design: CamshaftDesign, settings: DesignSettings, degree: int = BOUND_DEGREE
+) -> CamshaftDesign:
+    """The same problem with a far more flexible lift (a Bezier of ``degree``), started
+    from the design optimum: degree elevation keeps that design exactly, so the bound is
+    never worse than the design and estimates the best any profile can do."""
+    if degree <= settings.degree:
+        raise ConfigError(f"bound degree {degree} must exceed the design degree {settings.degree}")
+    wide = replace(settings, degree=degree, n_starts=0)
+    return optimize_camshaft(cam, wide, extra_starts=(design.optimized,), from_baseline=False)

@@ -61,16 +61,18 @@ def _rotate(v, angle):
     return np.stack([ca * v[0] - sa * v[1], sa * v[0] + ca * v[1]])
 
 
-def _rocker_terms(f: RollerRocker, rotation, mass, rate, x0, s, s1, s2) -> PointTerms:
+def _rocker_terms(f: RollerRocker, rotation, mass, rate, x0, s, s1, s2, ramp) -> PointTerms:
+    # The rocker follows lift + lash ramp; the valve (mass, spring) the lift only.
+    sf, sf1, sf2 = s + ramp[0], s1 + ramp[1], s2 + ramp[2]
     a0 = f.tip_centre - f.pivot
     length = float(np.sqrt(a0 @ a0))
     d0 = np.arctan2(a0[1], a0[0]) - np.arctan2(f.valve_axis[1], f.valve_axis[0])
     d0 = float(np.mod(d0 + np.pi, 2.0 * np.pi) - np.pi)
-    phi = np.sign(d0) * np.arccos(s / length + np.cos(d0)) - d0
+    phi = np.sign(d0) * np.arccos(sf / length + np.cos(d0)) - d0
     ds_dphi = -length * np.sin(d0 + phi)
     d2s_dphi2 = -length * np.cos(d0 + phi)
-    phi1 = s1 / ds_dphi
-    phi2 = (s2 - d2s_dphi2 * phi1**2) / ds_dphi
+    phi1 = sf1 / ds_dphi
+    phi2 = (sf2 - d2s_dphi2 * phi1**2) / ds_dphi
 
     r0 = (f.roller_centre - f.pivot)[:, None]
     c_rel = _rotate(r0, phi)
@@ -101,27 +103,29 @@ def _rocker_terms(f: RollerRocker, rotation, mass, rate, x0, s, s1, s2) -> Point
     )
 
 
-def _bucket_terms(f: BucketTappet, rotation, mass, rate, x0, s, s1, s2) -> PointTerms:
-    moving = mass + f.mass
-    rho = f.base_circle_radius + s + s2
+def _bucket_terms(f: BucketTappet, rotation, mass, rate, x0, s, s1, s2, ramp) -> PointTerms:
+    sf, sf1, sf2 = s + ramp[0], s1 + ramp[1], s2 + ramp[2]
+    rho = f.base_circle_radius + sf + sf2
     return PointTerms(
         spring_torque=rate * (x0 + s) * s1,
-        inertial_torque=moving * s1 * s2,
+        inertial_torque=mass * s1 * s2 + f.mass * sf1 * sf2,
         force_static=rate * (x0 + s) + 0.0 * s1,
-        force_inertial=moving * s2,
-        friction_arm=f.base_circle_radius + s,
+        force_inertial=mass * s2 + f.mass * sf2,
+        friction_arm=f.base_circle_radius + sf,
         hertz_radius=rho,
         pitch_curvature=None,
         profile_radius=rho,
         pressure_cos2=None,
-        face_excursion=rotation * s1 - f.offset,
+        face_excursion=rotation * sf1 - f.offset,
     )
 
 
-def point_terms(lobe, s, s1, s2) -> PointTerms:
-    """Terms of ``lobe`` (a camshaft.Lobe) at lift samples ``s, s', s''`` (real or complex)."""
+def point_terms(lobe, s, s1, s2, ramp=(0.0, 0.0, 0.0)) -> PointTerms:
+    """Terms of ``lobe`` (a camshaft.Lobe) at lift samples ``s, s', s''`` (real or
+    complex) inside its valve event, where the spring acts; ``ramp`` the lash-ramp
+    travel (r, r', r'') there (constant: a ramp is not a design variable)."""
     f = lobe.follower
-    args = (lobe.rotation, lobe.mass, lobe.rate, lobe.preload_length, s, s1, s2)
+    args = (lobe.rotation, lobe.mass, lobe.rate, lobe.preload_length, s, s1, s2, ramp)
     if isinstance(f, RollerRocker):
         return _rocker_terms(f, *args)
     if isinstance(f, BucketTappet):
@@ -148,12 +152,12 @@ def _map(terms: PointTerms, fn) -> PointTerms:
     )
 
 
-def terms_with_partials(lobe, s, s1, s2) -> TermsWithPartials:
+def terms_with_partials(lobe, s, s1, s2, ramp=(0.0, 0.0, 0.0)) -> TermsWithPartials:
     """Terms and their exact pointwise partials by the complex step."""
-    value = _map(point_terms(lobe, s, s1, s2), np.real)
+    value = _map(point_terms(lobe, s, s1, s2, ramp), np.real)
     partials = []
     for k in range(3):
         args = [np.asarray(x, dtype=complex) for x in (s, s1, s2)]
         args[k] = args[k] + 1j * _STEP
-        partials.append(_map(point_terms(lobe, *args), lambda q: np.imag(q) / _STEP))
+        partials.append(_map(point_terms(lobe, *args, ramp), lambda q: np.imag(q) / _STEP))
     return TermsWithPartials(value, *partials)
