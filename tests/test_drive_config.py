@@ -7,7 +7,7 @@ import pytest
 
 from camchain.config.base import ConfigError
 from camchain.config.drive import load_drive
-from camchain.drive import compile_drive
+from camchain.drive import compile_drive, static_preload
 from camchain.drive.cases import TW550_DRIVE_TOML, tw550_drive, two_sprocket_drive
 
 
@@ -85,7 +85,7 @@ def test_missing_cam_load_is_named():
         compile_drive(load_drive(data))
 
 
-def test_tw550_assembly_closes_with_the_plunger_in_its_stroke():
+def test_tw550_assembly_closes_and_the_static_preload_puts_the_plunger_mid_stroke():
     cfg = tw550_drive()
     model = compile_drive(cfg)
     wrap = model.wrap
@@ -94,14 +94,24 @@ def test_tw550_assembly_closes_with_the_plunger_in_its_stroke():
     # Closing error spread over all joints stays far below the clearance.
     assert np.abs(gaps - pitch_eff).max() < 0.1 * cfg.chain.bushing.clearance
     assert set(wrap.touched) >= {"crank", "inlet", "exhaust", "slack_guide"}
+    stroke = cfg.tensioners[0].stroke
     (x,) = wrap.plunger_x
-    assert 0 < x < cfg.tensioners[0].stroke
-    # The layout was chosen so 132 links wrap with the plunger near mid-stroke.
-    assert x == pytest.approx(cfg.tensioners[0].stroke / 2, abs=1.5e-3)
-    assert model.free_plunger_travel[0] == pytest.approx(cfg.tensioners[0].stroke - x)
+    assert 0 < x < stroke
+    assert model.free_plunger_travel[0] == pytest.approx(stroke - x)
+    # The layout was chosen so that at rest the plunger sits mid-stroke.
+    rest = static_preload(model)
+    assert rest.attrs["converged"] == 1
+    assert rest["plunger_displacement"].item() == pytest.approx(stroke / 2, abs=0.5e-3)
+    # Guide on the pad: the plunger force is the spring force there (40 N at 6 mm,
+    # 2.8 N/mm), and the slack span carries the tension it sets.
+    x_rest = rest["plunger_displacement"].item()
+    spring = 40.0 - 2800.0 * (x_rest - 6e-3)
+    assert rest["plunger_force"].item() == pytest.approx(spring, rel=0.02)
 
 
-def test_pins_on_a_sprocket_sit_at_its_teeth():
+def test_regression_pins_on_a_sprocket_sit_at_its_teeth():
+    # Bug: the chain was closed from one start point and placed from another,
+    # so the pins of the last sprocket missed its teeth.
     cfg = tw550_drive()
     model = compile_drive(cfg)
     pins = model.wrap.pins[:-1]

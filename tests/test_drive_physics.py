@@ -80,9 +80,7 @@ def test_tension_spectrum_peaks_at_the_tooth_meshing_frequency(run_coarse):
     assert at_mesh > 10 * np.median(a[band])
 
 
-def test_peak_and_rms_tension_change_less_than_2_percent_when_the_step_halves(
-    run_coarse, run_fine
-):
+def test_peak_and_rms_tension_change_less_than_2_percent_when_the_step_halves(run_coarse, run_fine):
     coarse, fine = run_coarse[0]["tension"].values, run_fine[0]["tension"].values
     rms = [np.sqrt(np.mean(t**2)) for t in (coarse, fine)]
     peak = [t.max() for t in (coarse, fine)]

@@ -19,6 +19,7 @@ fn spec(chain: Value, x: Vec<f64>, y: Vec<f64>, a: Vec<f64>) -> Value {
     json!({
         "chain": chain,
         "travel_sense": 1.0,
+        "gravity": [0.0, 0.0],
         "tooth_contact": contact(),
         "guide_contact": contact(),
         "plunger_contact": contact(),
@@ -59,6 +60,31 @@ fn straight_strand_under_tension_carries_it_in_every_joint_and_stretches_n_c_plu
         (elongation - expect).abs() < 1e-4 * expect,
         "{elongation} vs {expect}"
     );
+}
+
+#[test]
+fn hanging_strand_carries_the_weight_below_each_joint() {
+    // Anchored at the top, hanging straight down under gravity: joint j
+    // carries the weight of links j..n-1.
+    let n = 12;
+    let g = 9.81;
+    let mut c = chain(n, 50.0, false);
+    c["anchor"] = json!([0.0, 0.0]);
+    let y: Vec<f64> = (0..n).map(|i| -(i as f64 + 0.5) * (P + C)).collect();
+    let mut s = spec(c, vec![0.0; n], y, vec![-PI / 2.0; n]);
+    s["gravity"] = json!([0.0, -g]);
+    let model = Model::from_json(&s.to_string()).unwrap();
+    let mut sim = Simulation::new(model, None, None);
+    let r = sim.relax(2e4, 400_000, 1e-8);
+    assert!(r.converged, "{r:?}");
+    sim.run(1);
+    for (j, &t) in sim.data.tension.iter().enumerate() {
+        let weight = (n - j) as f64 * M * g;
+        // Forces, not elongations: these loads sit inside the smoothing band
+        // (k h = 250 N). Relaxation stops at 1e-8 m/s; the fastest modes
+        // (1e5 rad/s) then still carry m v omega ~ 2e-6 N: allow 1e-5 N.
+        assert!((t - weight).abs() < 1e-5, "joint {j}: {t} vs {weight}");
+    }
 }
 
 /// A ring of n links as a regular polygon turning at omega about the origin,

@@ -3,7 +3,7 @@ results as xarray (DESIGN.md 4)."""
 
 from camchain.drive.compile import CamLoad, DriveModel, compile_drive
 from camchain.drive.results import load, save, tension_at
-from camchain.drive.run import DriveDiverged, simulate
+from camchain.drive.run import DriveDiverged, simulate, static_preload
 
 __all__ = [
     "CamLoad",
@@ -13,5 +13,6 @@ __all__ = [
     "load",
     "save",
     "simulate",
+    "static_preload",
     "tension_at",
 ]

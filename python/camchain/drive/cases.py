@@ -10,9 +10,10 @@ from camchain.config.drive import DriveConfig, load_drive
 #: tw550 drive (DESIGN.md 7.2). Changes from the table, to make it consistent:
 #: - cam sprockets 100 mm apart, not 89 mm: two 48-tooth sprockets (pitch
 #:   radius 48.5 mm) 89 mm apart would overlap;
-#: - cam centres at y = 244.4 mm, not 255 mm: there 132 links wrap with the
-#:   plunger mid-stroke (6 of 12 mm) and the slack guide as drawn;
-#: - slack shoe 170 mm long, pivot at (-49.0, 42.1) mm: a 200 mm shoe on the
+#: - cam centres at y = 244.43 mm, not 255 mm, so that 132 links wrap the
+#:   sprockets with little slack; the slack guide is drawn where the static
+#:   pre-load puts it, so the plunger sits mid-stroke (6 of 12 mm) at rest;
+#: - slack shoe 170 mm long, pivot at (-48.9, 42.1) mm: a 200 mm shoe on the
 #:   slack span would reach into the inlet sprocket;
 #: - tensioner as plain springs + damper (the hydraulic chamber comes later).
 TW550_DRIVE_TOML = """
@@ -42,41 +43,41 @@ driver = true
 [[sprockets]]
 name = "inlet"
 teeth = 48
-centre = ["-50 mm", "244.4 mm"]
+centre = ["-50 mm", "244.43 mm"]
 inertia = "2.0e-4 kg m^2"
 friction_torque = "0.1 N m"
 
 [[sprockets]]
 name = "exhaust"
 teeth = 48
-centre = ["50 mm", "244.4 mm"]
+centre = ["50 mm", "244.43 mm"]
 inertia = "2.0e-4 kg m^2"
 friction_torque = "0.1 N m"
 
 [[guides]]
 name = "slack_guide"
-pivot = ["-48.980 mm", "42.051 mm"]
+pivot = ["-48.881 mm", "42.054 mm"]
 mass = "60 g"
 inertia = "4e-4 kg m^2"
 
 [guides.shoe]
-start = ["-41.336 mm", "44.410 mm"]
-end = ["-91.469 mm", "206.850 mm"]
+start = ["-41.177 mm", "44.211 mm"]
+end = ["-87.012 mm", "207.916 mm"]
 radius = "600 mm"
 
 [[guides]]
 name = "tight_guide"
 
 [guides.shoe]
-start = ["98.542 mm", "212.947 mm"]
-end = ["46.076 mm", "42.947 mm"]
+start = ["98.379 mm", "212.950 mm"]
+end = ["45.976 mm", "42.950 mm"]
 radius = "800 mm"
 
 [[tensioners]]
 name = "tensioner"
 guide = "slack_guide"
-pad = ["-91.304 mm", "185.970 mm"]
-axis_angle = "17.151 deg"
+pad = ["-87.398 mm", "187.039 mm"]
+axis_angle = "17.132 deg"
 installed_extension = "6 mm"
 mass = "15 g"
 stroke = "12 mm"

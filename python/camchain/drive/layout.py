@@ -118,7 +118,7 @@ def _turn(nu_in: float, nu_out: float, rho: float) -> float:
 def belt_path(circles: list[Circle], sense: float):
     """Closed path round circles in travel order. Shoes the taut chain would
     not touch are dropped. Returns (polyline points (n, 2), touched circles,
-    arc start index per circle)."""
+    per point: on a sprocket arc)."""
     circles = list(circles)
     while True:
         m = len(circles)
@@ -137,6 +137,7 @@ def belt_path(circles: list[Circle], sense: float):
             break
     m = len(circles)
     pts = []
+    on_sprocket = []
     for i, c in enumerate(circles):
         nu_in, nu_out = tangents[i - 1][0], tangents[i][0]
         rho = tangents[i][3]
@@ -146,18 +147,22 @@ def belt_path(circles: list[Circle], sense: float):
         pts.append(
             np.column_stack([c.centre[0] + rho * np.cos(tau), c.centre[1] + rho * np.sin(tau)])
         )
+        on_sprocket.append(np.full(n_arc, c.inside))
         pa, pb = tangents[i][1], tangents[i][2]
         n_line = max(2, int(math.dist(pa, pb) / PATH_STEP))
         s = np.linspace(0.0, 1.0, n_line)[1:-1]
         pts.append(np.column_stack([pa[0] + s * (pb[0] - pa[0]), pa[1] + s * (pb[1] - pa[1])]))
-    return np.vstack(pts), circles
+        on_sprocket.append(np.zeros(len(s), dtype=bool))
+    return np.vstack(pts), circles, np.concatenate(on_sprocket)
 
 
 class Polyline:
     """A closed polyline parametrised by arc length."""
 
-    def __init__(self, pts: np.ndarray):
+    def __init__(self, pts: np.ndarray, on_sprocket: np.ndarray | None = None):
         closed = np.vstack([pts, pts[:1]])
+        flags = np.zeros(len(pts), bool) if on_sprocket is None else on_sprocket
+        self.on_sprocket = np.concatenate([flags, flags[:1]])
         seg = np.hypot(*np.diff(closed, axis=0).T)
         self.s = np.concatenate([[0.0], np.cumsum(seg)])
         self.pts = closed
@@ -170,17 +175,27 @@ class Polyline:
         f = (s - self.s[i]) / (self.s[i + 1] - self.s[i])
         return self.pts[i] * (1 - f) + self.pts[i + 1] * f
 
-    def chord_walk(self, s0: float, chord: float, count: int) -> tuple[np.ndarray, float]:
-        """`count` + 1 points from s0 at straight-line spacing `chord`; returns
-        the points and the arc position reached by the last."""
+    def index(self, s: float) -> int:
+        i = int(np.searchsorted(self.s, s % self.length, side="right")) - 1
+        return min(max(i, 0), len(self.s) - 2)
+
+    def chord_walk(
+        self, s0: float, chord: float, count: int, chord_on_sprocket: float | None = None
+    ) -> tuple[np.ndarray, float]:
+        """`count` + 1 points from s0 at straight-line spacing `chord`
+        (`chord_on_sprocket` from points on a sprocket arc); returns the points
+        and the arc position reached by the last."""
         out = [self.at(s0)]
         s = s0
         for _ in range(count):
             q = out[-1]
-            t = s + chord
+            step = chord
+            if chord_on_sprocket is not None and self.on_sprocket[self.index(s + 1e-9)]:
+                step = chord_on_sprocket
+            t = s + step
             for _ in range(4):
                 d = float(np.hypot(*(self.at(t) - q)))
-                t += chord - d
+                t += step - d
             s = t
             out.append(self.at(s))
         return np.array(out), s
@@ -201,11 +216,24 @@ class Wrap:
     touched: list[str]
 
 
-def _circles(cfg: DriveConfig, guide_angles: dict[str, float], pitch_eff: float):
+def pitch_radius(pitch: float, teeth: int) -> float:
+    return pitch / (2 * math.sin(math.pi / teeth))
+
+
+def seat_radius(cfg: DriveConfig, s) -> float:
+    """Radius of the pins of the taut chain on sprocket s. With every joint
+    opened by the clearance c the pins are p + c apart, so the chain rides up
+    the teeth to where that spacing matches the tooth spacing (as the static
+    pre-load confirms)."""
+    chain = cfg.chain
+    return pitch_radius(chain.pitch + chain.bushing.clearance, s.teeth)
+
+
+def _circles(cfg: DriveConfig, guide_angles: dict[str, float]):
     inside = interior_point(cfg)
     items = []
     for s in cfg.sprockets:
-        r = pitch_eff / (2 * math.sin(math.pi / s.teeth))
+        r = seat_radius(cfg, s)
         items.append(Circle(s.name, s.centre, r, True))
     for g in cfg.guides:
         arc = guide_arc(g, guide_angles.get(g.name, 0.0), inside)
@@ -226,19 +254,25 @@ def _circles(cfg: DriveConfig, guide_angles: dict[str, float], pitch_eff: float)
     return sorted(items, key=key)
 
 
-def _closure(cfg: DriveConfig, guide_angles: dict[str, float], pitch_eff: float):
-    """Path, and the arc length by which n chords overshoot the closed path."""
-    pts, touched = belt_path(_circles(cfg, guide_angles, pitch_eff), cfg.sense)
-    poly = Polyline(pts)
-    s0 = _driver_exit(cfg, poly, pitch_eff)
-    _, s_end = poly.chord_walk(s0, pitch_eff, cfg.chain.links)
-    return poly, touched, s_end - s0 - poly.length
+def _walk(cfg: DriveConfig, poly: Polyline):
+    """Pins from the driver exit, every joint opened by the clearance (the taut chain)."""
+    chain = cfg.chain
+    s0 = _driver_exit(cfg, poly)
+    pins, s_end = poly.chord_walk(s0, chain.pitch + chain.bushing.clearance, chain.links)
+    return pins, s_end - s0 - poly.length
 
 
-def _driver_exit(cfg: DriveConfig, poly: Polyline, pitch_eff: float) -> float:
+def _closure(cfg: DriveConfig, guide_angles: dict[str, float]):
+    """Path, and the arc length by which the chain overshoots the closed path."""
+    pts, touched, on_sprocket = belt_path(_circles(cfg, guide_angles), cfg.sense)
+    poly = Polyline(pts, on_sprocket)
+    return poly, touched, _walk(cfg, poly)[1]
+
+
+def _driver_exit(cfg: DriveConfig, poly: Polyline) -> float:
     """Arc position where the chain leaves the driver (thesis fig. 12 numbering)."""
     driver = next(s for s in cfg.sprockets if s.driver)
-    r_driver = pitch_eff / (2 * math.sin(math.pi / driver.teeth))
+    r_driver = seat_radius(cfg, driver)
     radius = np.hypot(*(poly.pts[:-1] - np.array(driver.centre)).T)
     idx = np.nonzero(np.abs(radius - r_driver) < 1e-7)[0]
     breaks = np.nonzero(np.diff(idx) > 1)[0]
@@ -260,7 +294,7 @@ def assemble(cfg: DriveConfig) -> Wrap:
     guide = tensioned_guide(cfg)
     angles: dict[str, float] = {}
     if guide is None:
-        poly, touched, miss = _closure(cfg, angles, pitch_eff)
+        poly, touched, miss = _closure(cfg, angles)
         if abs(miss) > 0.25 * chain.pitch:
             raise ConfigError(
                 f"drive: {chain.links} links of {chain.pitch * 1e3:g} mm "
@@ -273,7 +307,7 @@ def assemble(cfg: DriveConfig) -> Wrap:
         vals = []
         for a in grid:
             try:
-                vals.append(_closure(cfg, {guide.name: a}, pitch_eff)[2])
+                vals.append(_closure(cfg, {guide.name: a})[2])
             except ConfigError:  # turned into a sprocket: no path there
                 vals.append(math.nan)
         bracket = None
@@ -292,20 +326,20 @@ def assemble(cfg: DriveConfig) -> Wrap:
         a, b, fa = bracket
         for _ in range(40):
             mid = 0.5 * (a + b)
-            fm = _closure(cfg, {guide.name: mid}, pitch_eff)[2]
+            fm = _closure(cfg, {guide.name: mid})[2]
             if fa * fm <= 0:
                 b = mid
             else:
                 a, fa = mid, fm
         angles[guide.name] = 0.5 * (a + b)
-        poly, touched, miss = _closure(cfg, angles, pitch_eff)
-    return _place(cfg, poly, touched, angles, pitch_eff)
+        poly, touched, miss = _closure(cfg, angles)
+    return _place(cfg, poly, touched, angles)
 
 
-def _place(cfg, poly: Polyline, touched, angles, pitch_eff) -> Wrap:
+def _place(cfg, poly: Polyline, touched, angles) -> Wrap:
     chain = cfg.chain
     n = chain.links
-    pins, _ = poly.chord_walk(_driver_exit(cfg, poly, pitch_eff), pitch_eff, n)
+    pins, _ = _walk(cfg, poly)
     # Spread the closing error (below a pitch) evenly over all joints.
     error = pins[-1] - pins[0]
     pins = pins - np.outer(np.arange(n + 1) / n, error)
@@ -315,10 +349,13 @@ def _place(cfg, poly: Polyline, touched, angles, pitch_eff) -> Wrap:
     link_angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
     sprocket_angle = []
     for s in cfg.sprockets:
-        r = pitch_eff / (2 * math.sin(math.pi / s.teeth))
+        # A tooth at the middle pin of the wrap: seated pins drift off the
+        # tooth spacing a little, least so from the middle out.
         rel = pins[:-1] - np.array(s.centre)
-        dist = np.abs(np.hypot(*rel.T) - r)
-        j = int(np.argmin(dist))
+        on = np.nonzero(np.abs(np.hypot(*rel.T) - seat_radius(cfg, s)) < 1e-6)[0]
+        if len(on) == 0:
+            raise ConfigError(f"drive layout: the chain does not wrap sprocket '{s.name}'")
+        j = int(on[len(on) // 2]) if np.all(np.diff(on) == 1) else int(on[0])
         sprocket_angle.append(math.atan2(rel[j, 1], rel[j, 0]))
     guide_angle = [angles.get(g.name, 0.0) for g in cfg.guides]
     plunger_x = []

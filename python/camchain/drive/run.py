@@ -8,6 +8,7 @@ import sys
 import time as wallclock
 import warnings
 
+import numpy as np
 import xarray as xr
 
 from camchain._core import Simulation
@@ -44,6 +45,42 @@ def preload(sim: Simulation) -> tuple[int, float, bool]:
     """Static pre-load by dynamic relaxation, drivers held."""
     steps = int(RELAX_TIME / sim.dt)
     return sim.relax(RELAX_RATE, steps, RELAX_SPEED_TOL)
+
+
+def static_preload(model: DriveModel, dt: float | None = None) -> xr.Dataset:
+    """Chain at rest under the tensioner and the static cam loads (thesis
+    5.3.1): tension per joint, plunger position and force, guide forces."""
+    sim, _ = build(model, dt=dt)
+    steps, speed, converged = preload(sim)
+    sim.run(1)  # evaluate at the relaxed state, drivers still
+    st = sim.state()
+    joint = np.arange(model.n_links)
+
+    def var(dims, v, units, long_name):
+        return xr.Variable(dims, np.asarray(v), {"units": units, "long_name": long_name})
+
+    return xr.Dataset(
+        {
+            "tension": var(("joint",), st["tension"], "N", "static chain tension of joint j"),
+            "link_x": var(("joint",), st["link_x"], "m", "link centre x"),
+            "link_y": var(("joint",), st["link_y"], "m", "link centre y"),
+            "plunger_displacement": var(("tensioner",), st["plunger_x"], "m", "plunger extension"),
+            "plunger_force": var(("tensioner",), st["plunger_force"], "N", "plunger force on pad"),
+            "guide_force": var(("guide",), st["guide_force"], "N", "chain normal force on guide"),
+            "guide_angle": var(("guide",), st["guide_angle"], "rad", "guide angle"),
+        },
+        coords={
+            "joint": xr.Variable(("joint",), joint, {"units": "1", "long_name": "joint"}),
+            "tensioner": ("tensioner", model.tensioner_names),
+            "guide": ("guide", model.guide_names),
+        },
+        attrs={
+            "relaxation_steps": steps,
+            "max_link_speed": speed,
+            "converged": int(converged),
+            "dt": sim.dt,
+        },
+    )
 
 
 def simulate(
