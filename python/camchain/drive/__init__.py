@@ -2,7 +2,7 @@
 results as xarray (DESIGN.md 4)."""
 
 from camchain.drive.compile import CamLoad, DriveModel, compile_drive
-from camchain.drive.results import load, save, tension_at
+from camchain.drive.results import load, save, summary, tension_at
 from camchain.drive.run import DriveDiverged, simulate, static_preload
 
 __all__ = [
@@ -14,5 +14,6 @@ __all__ = [
     "save",
     "simulate",
     "static_preload",
+    "summary",
     "tension_at",
 ]

@@ -65,6 +65,17 @@ def to_dataset(records: dict, model, attrs: dict) -> xr.Dataset:
             ("time", "tensioner"), records["plunger_force"], "N", "force of the plunger on the pad"
         ),
     }
+    teeth = [sp.teeth for sp in model.config.sprockets]
+    phi0 = np.asarray(model.wrap.sprocket_angle)
+    k0 = model.driver_index
+    turned = sense * (records["sprocket_angle"] - phi0)
+    ideal = turned[:, [k0]] * teeth[k0] / np.asarray(teeth)
+    data["timing_error"] = _var(
+        ("time", "sprocket"),
+        turned - ideal,
+        "rad",
+        "sprocket angle lead over the ideal tooth ratio to the driver (cam timing error)",
+    )
     coords = {
         "time": xr.Variable(("time",), t, attrs={"units": "s", "long_name": "time"}),
         "joint": xr.Variable(("joint",), np.arange(n), attrs={"units": "1", "long_name": "joint"}),
@@ -77,6 +88,50 @@ def to_dataset(records: dict, model, attrs: dict) -> xr.Dataset:
     ds["sprocket_chain_torque"].attrs["note"] = "averaged over each sample interval"
     ds["tension"].attrs["note"] = "averaged over each sample interval (anti-alias)"
     return ds
+
+
+def regions(ds: xr.Dataset, model) -> np.ndarray:
+    """Where each joint is at each sample: a sprocket name, or 'span'."""
+    jx, jy = joint_positions(ds)
+    out = np.full(jx.shape, "span", dtype=object)
+    for s, r in zip(model.config.sprockets, model.pitch_radius, strict=True):
+        near = np.abs(np.hypot(jx - s.centre[0], jy - s.centre[1]) - r) < 0.5 * model.config.chain.pitch
+        out[near] = s.name
+    return out
+
+
+def summary(ds: xr.Dataset, model) -> dict:
+    """Peak and RMS tension overall and on each sprocket / in the spans, largest
+    tensioner and guide forces, speed fluctuation and timing error (SI)."""
+    t = ds["tension"].values
+    where = regions(ds, model)
+    out = {
+        "tension_peak": float(t.max()),
+        "tension_rms": float(np.sqrt(np.mean(t**2))),
+        # Each joint's peak over the run, averaged over the joints: the peak a
+        # tracked link sees, robust against single impacts.
+        "tension_peak_per_link": float(t.max(axis=0).mean()),
+    }
+    for name in ["span", *model.sprocket_names]:
+        sel = t[where == name]
+        if sel.size:
+            out[f"tension_peak_{name}"] = float(sel.max())
+            out[f"tension_rms_{name}"] = float(np.sqrt(np.mean(sel**2)))
+    if ds.sizes["tensioner"]:
+        out["plunger_force_max"] = float(ds["plunger_force"].max())
+        out["plunger_travel_range"] = float(
+            ds["plunger_displacement"].max() - ds["plunger_displacement"].min()
+        )
+    if ds.sizes["guide"]:
+        for g in ds["guide"].values:
+            out[f"guide_force_max_{g}"] = float(ds["guide_force"].sel(guide=g).max())
+    for s in model.sprocket_names:
+        w = ds["sprocket_speed"].sel(sprocket=s)
+        out[f"speed_mean_{s}"] = float(w.mean())
+        out[f"speed_fluctuation_{s}"] = float(w.max() - w.min())
+        err = ds["timing_error"].sel(sprocket=s)
+        out[f"timing_error_range_{s}"] = float(err.max() - err.min())
+    return out
 
 
 def joint_positions(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,90 @@
+"""Drive features: start without a shock, crank speed harmonics, load tables,
+roller chain, timing error and summary."""
+
+import math
+
+import numpy as np
+import pytest
+
+from camchain.config.drive import load_drive
+from camchain.drive import compile_drive, simulate, summary, tension_at
+from camchain.drive.cases import tw550_drive, two_sprocket_drive
+
+
+@pytest.fixture(scope="module")
+def tw550_start():
+    model = compile_drive(tw550_drive())
+    ds = simulate(model, t_end=0.03, settle_time=0.0, progress=False)
+    assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
+    return model, ds
+
+
+def test_preloaded_start_at_running_speed_has_no_shock(tw550_start):
+    _, ds = tw550_start
+    t = ds.time.values
+    tension = ds["tension"].values
+    start = tension[t < 0.005].max()
+    later = tension[t >= 0.01].max()
+    assert start <= later, f"start peak {start:.0f} N above running peak {later:.0f} N"
+    speed = ds["sprocket_speed"].sel(sprocket="inlet").values[t < 0.005]
+    assert np.abs(speed / (6000 * math.pi / 60) - 1).max() < 0.05
+
+
+def test_tw550_runs_at_half_crank_speed_with_small_timing_error(tw550_start):
+    model, ds = tw550_start
+    s = summary(ds, model)
+    crank = 6000 * 2 * math.pi / 60
+    assert s["speed_mean_crank"] == pytest.approx(crank)
+    for cam in ("inlet", "exhaust"):
+        assert s[f"speed_mean_{cam}"] == pytest.approx(crank / 2, rel=2e-3)
+        # Chain stretch and chordal action only: well under a degree.
+        assert s[f"timing_error_range_{cam}"] < math.radians(1.0)
+    assert s["tension_peak"] >= s["tension_peak_per_link"] >= s["tension_rms"] > 0
+    assert s["plunger_force_max"] > 0
+    assert np.abs(ds["timing_error"].sel(sprocket="crank")).max() < 1e-12
+
+
+def test_crank_speed_follows_the_given_harmonic():
+    cfg = two_sprocket_drive(tensioned=True)
+    data = cfg.model_dump(mode="json")
+    data["sprockets"][0]["harmonics"] = [{"order": 2, "amplitude": "50 rpm", "phase": "30 deg"}]
+    model = compile_drive(load_drive(data))
+    ds = simulate(model, t_end=0.02, settle_time=0.0, progress=False)
+    w0 = 1000 * 2 * math.pi / 60
+    a = 50 * 2 * math.pi / 60
+    t = ds.time.values
+    expect = w0 + a * np.cos(2 * w0 * t + math.radians(30))
+    speed = ds["sprocket_speed"].sel(sprocket="driver").values
+    np.testing.assert_allclose(speed, expect, rtol=1e-9)
+
+
+def test_load_table_over_cam_angle():
+    cfg = two_sprocket_drive(tensioned=True)
+    data = cfg.model_dump(mode="json")
+    angles = [0.0, 90.0, 180.0, 270.0]
+    torques = [1.0, 3.0, 1.0, -1.0]
+    data["sprockets"][1]["load"] = {"kind": "table", "angle_deg": angles, "torque_nm": torques}
+    cfg = load_drive(data)
+    model = compile_drive(cfg)
+    ds = simulate(model, t_end=0.04, settle_time=0.0, progress=False)
+    driven = ds.sel(sprocket="driven")
+    theta = cfg.sense * (driven.sprocket_angle.values - model.wrap.sprocket_angle[1])
+    expect = np.interp(theta % (2 * np.pi), np.radians(angles), torques, period=2 * np.pi)
+    # Sample means over 20 us at ~100 rad/s: 2e-3 rad of a 2 N m / (pi/2) slope.
+    np.testing.assert_allclose(driven.camshaft_torque.values, expect, atol=5e-3)
+
+
+def test_roller_chain_drive_carries_load_torque_over_pitch_radius():
+    cfg = two_sprocket_drive(load_torque="5 N m", tensioned=True)
+    data = cfg.model_dump(mode="json")
+    data["chain"]["kind"] = "roller"
+    data["chain"]["roller_diameter"] = "4.0 mm"
+    cfg = load_drive(data)
+    model = compile_drive(cfg)
+    ds = simulate(model, t_end=0.15, settle_time=0.05, progress=False)
+    assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
+    r = model.pitch_radius[0]
+    half = cfg.sprockets[1].centre[1] / 2
+    difference = tension_at(ds, (-r, half)).mean() - tension_at(ds, (r, half)).mean()
+    omega = ds["sprocket_speed"].sel(sprocket="driven").mean().item()
+    assert difference.item() == pytest.approx((5.0 + 1e-4 * omega) / r, rel=0.02)
