@@ -94,8 +94,9 @@ def regions(ds: xr.Dataset, model) -> np.ndarray:
     """Where each joint is at each sample: a sprocket name, or 'span'."""
     jx, jy = joint_positions(ds)
     out = np.full(jx.shape, "span", dtype=object)
+    half_pitch = 0.5 * model.config.chain.pitch
     for s, r in zip(model.config.sprockets, model.pitch_radius, strict=True):
-        near = np.abs(np.hypot(jx - s.centre[0], jy - s.centre[1]) - r) < 0.5 * model.config.chain.pitch
+        near = np.abs(np.hypot(jx - s.centre[0], jy - s.centre[1]) - r) < half_pitch
         out[near] = s.name
     return out
 
