@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from camchain.config.drive import load_drive
-from camchain.drive import compile_drive, simulate, summary, tension_at
+from camchain.drive import compile_drive, simulate, summary, tension_at, tracked_link
 from camchain.drive.cases import tw550_drive, two_sprocket_drive
 
 
@@ -88,3 +88,15 @@ def test_roller_chain_drive_carries_load_torque_over_pitch_radius():
     difference = tension_at(ds, (-r, half)).mean() - tension_at(ds, (r, half)).mean()
     omega = ds["sprocket_speed"].sel(sprocket="driven").mean().item()
     assert difference.item() == pytest.approx((5.0 + 1e-4 * omega) / r, rel=0.02)
+
+
+def test_a_tracked_link_passes_every_sprocket(tw550_start):
+    model, ds = tw550_start
+    track = tracked_link(ds, model, joint=0)
+    # 30 ms at 15.3 m/s is more than half the 838 mm loop: from the slack
+    # span (joint 0 starts where the chain leaves the crank) over both cams.
+    regions = [str(r) for r in track["region"].values]
+    runs = [r for i, r in enumerate(regions) if i == 0 or r != regions[i - 1]]
+    start = runs.index("inlet")
+    assert runs[start - 1 : start + 3] == ["span", "inlet", "span", "exhaust"], runs
+    assert track["tension"].attrs["units"] == "N"

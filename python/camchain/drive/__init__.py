@@ -2,7 +2,8 @@
 results as xarray (DESIGN.md 4)."""
 
 from camchain.drive.compile import CamLoad, DriveModel, compile_drive
-from camchain.drive.results import load, save, summary, tension_at
+from camchain.drive.engine import compile_engine_drive
+from camchain.drive.results import load, save, summary, tension_at, tracked_link
 from camchain.drive.run import DriveDiverged, simulate, static_preload
 
 __all__ = [
@@ -10,10 +11,12 @@ __all__ = [
     "DriveDiverged",
     "DriveModel",
     "compile_drive",
+    "compile_engine_drive",
     "load",
     "save",
     "simulate",
     "static_preload",
     "summary",
     "tension_at",
+    "tracked_link",
 ]

@@ -101,6 +101,22 @@ def regions(ds: xr.Dataset, model) -> np.ndarray:
     return out
 
 
+def tracked_link(ds: xr.Dataset, model, joint: int = 0) -> xr.Dataset:
+    """One joint followed round the loop (thesis fig. 12): its tension and
+    where it is (a sprocket name or 'span') at every sample."""
+    where = regions(ds, model)[:, joint]
+    return xr.Dataset(
+        {
+            "tension": ds["tension"].sel(joint=joint, drop=True),
+            "region": xr.Variable(
+                ("time",), where.astype(str), {"long_name": "where the joint is"}
+            ),
+        },
+        coords={"time": ds["time"]},
+        attrs={"joint": joint},
+    )
+
+
 def summary(ds: xr.Dataset, model) -> dict:
     """Peak and RMS tension overall and on each sprocket / in the spans, largest
     tensioner and guide forces, speed fluctuation and timing error (SI)."""
