@@ -35,7 +35,12 @@ from camchain.valvetrain.analysis import cam_grid, cam_speed
 from camchain.valvetrain.camshaft import Camshaft, Lobe
 from camchain.valvetrain.lift import BOUNDARY_ZEROS, TWO_PI, BezierLift, elevate
 from camchain.valvetrain.rocker import RollerRocker
-from camchain.valvetrain.sensitivity import terms_with_partials
+from camchain.valvetrain.sensitivity import (
+    TermsWithPartials,
+    map_terms,
+    point_terms,
+    terms_with_partials,
+)
 
 OBJECTIVES = ("rms", "rms-range", "peak", "mix")
 CHECK_LIFT = 1.0e-3  # m, the usual check height of valve timing
@@ -336,6 +341,7 @@ class _Problem:
         else:
             self.m2, self.m4 = self.w_design**2, self.w_design**4
         self._cache_key = None
+        self.values_only = False
         y0 = np.zeros(self.ny)
         self.j0 = self._moments(y0)[0]
         torque0 = self._torque(y0)[0]
@@ -367,7 +373,12 @@ class _Problem:
         for b in self.blocks:
             yb = y[b.y_slice]
             s, s1, s2 = (m @ yb + o for m, o in zip(b.mats, b.offsets, strict=True))
-            out.append(terms_with_partials(b.lobe, s, s1, s2, b.ramp))
+            if self.values_only:  # the global search needs no derivatives
+                v = point_terms(b.lobe, s, s1, s2, b.ramp)
+                zero = map_terms(v, np.zeros_like)
+                out.append(TermsWithPartials(v, zero, zero, zero))
+            else:
+                out.append(terms_with_partials(b.lobe, s, s1, s2, b.ramp))
         self._cache_key, self._cache = key, out
         return out
 
@@ -624,7 +635,15 @@ def _slsqp(problem: _Problem, x0, maxiter=300):
     bounds = [(-b, b) for b in problem.z_bound] + [(None, None)] * (problem.nx - problem.ny)
     z0 = sc.inverse @ x0
     z0[: problem.ny] = np.clip(z0[: problem.ny], -problem.z_bound, problem.z_bound)
-    res = minimize(
+    # An iterate outside the rocker's reach gives NaN terms; SLSQP then stops and the
+    # caller treats that start as failed (no warning needed).
+    with np.errstate(invalid="ignore"):
+        res = _minimize_scaled(sc, z0, cons, bounds, maxiter)
+    return sc.to_x(res.x), int(res.nit), str(res.message)
+
+
+def _minimize_scaled(sc, z0, cons, bounds, maxiter):
+    return minimize(
         sc.objective,
         z0,
         jac=True,
@@ -633,7 +652,6 @@ def _slsqp(problem: _Problem, x0, maxiter=300):
         bounds=bounds,
         options={"maxiter": maxiter, "ftol": 1e-10},
     )
-    return sc.to_x(res.x), int(res.nit), str(res.message)
 
 
 def _global_search(problem: _Problem, seed: int):
@@ -641,6 +659,7 @@ def _global_search(problem: _Problem, seed: int):
     the null space does not depend on the grid), then polished by SLSQP."""
     bound = 3.0 * max(b.max_lift for b in problem.blocks) / VARIABLE_SCALE
     coarse = _Problem(problem.cam, replace(problem.settings, n_points=240))
+    coarse.values_only = True
 
     def penalised(y):
         x = coarse.start_x(y)
@@ -653,8 +672,8 @@ def _global_search(problem: _Problem, seed: int):
         penalised,
         [(-bound, bound)] * problem.ny,
         seed=seed,
-        maxiter=30,
-        popsize=6,
+        maxiter=20,
+        popsize=5,
         tol=1e-8,
         polish=False,
         init="sobol",
@@ -818,7 +837,7 @@ def _highest_feasible_limit(problem: _Problem) -> float | None:
     lo, hi = s.idle_rpm, s.limit_rpm
     if not feasible(lo):
         return None
-    while hi - lo > 5e-3 * s.limit_rpm:
+    while hi - lo > 1e-2 * s.limit_rpm:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if feasible(mid) else (lo, mid)
     return lo

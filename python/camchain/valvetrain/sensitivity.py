@@ -143,7 +143,8 @@ class TermsWithPartials:
     d_s2: PointTerms
 
 
-def _map(terms: PointTerms, fn) -> PointTerms:
+def map_terms(terms: PointTerms, fn) -> PointTerms:
+    """Apply ``fn`` to every array term (None stays None)."""
     return PointTerms(
         **{
             f.name: None if getattr(terms, f.name) is None else fn(getattr(terms, f.name))
@@ -154,10 +155,10 @@ def _map(terms: PointTerms, fn) -> PointTerms:
 
 def terms_with_partials(lobe, s, s1, s2, ramp=(0.0, 0.0, 0.0)) -> TermsWithPartials:
     """Terms and their exact pointwise partials by the complex step."""
-    value = _map(point_terms(lobe, s, s1, s2, ramp), np.real)
+    value = map_terms(point_terms(lobe, s, s1, s2, ramp), np.real)
     partials = []
     for k in range(3):
         args = [np.asarray(x, dtype=complex) for x in (s, s1, s2)]
         args[k] = args[k] + 1j * _STEP
-        partials.append(_map(point_terms(lobe, *args, ramp), lambda q: np.imag(q) / _STEP))
+        partials.append(map_terms(point_terms(lobe, *args, ramp), lambda q: np.imag(q) / _STEP))
     return TermsWithPartials(value, *partials)

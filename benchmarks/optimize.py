@@ -1,0 +1,40 @@
+"""Wall time of the sc400 cam design run (design 7500 rpm, SL 8000, defaults): the
+optimisation of the camshaft, writing and reloading the engine, and the independent
+check. Prints figures; never asserted in tests. Last line: ``wall_s=X``."""
+
+import os
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core, as the target says
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import camchain.engine  # noqa: E402
+from camchain.valvetrain.design import design_settings, run_design  # noqa: E402
+
+
+def main() -> float:
+    engine = camchain.engine.load("sc400")
+    settings = design_settings(engine, design_rpm=7500, limit_rpm=8000)
+    run_design(engine, settings)  # warm-up: imports, basis caches
+    walls = []
+    for _ in range(3):
+        start = time.perf_counter()
+        run = run_design(engine, settings)
+        walls.append(time.perf_counter() - start)
+    (cam,) = run.camshafts
+    i = list(run.speeds_rpm).index(7500)
+    base, opt = cam.baseline.summary.rms_Nm[i], cam.optimized.summary.rms_Nm[i]
+    iterations = sum(r.iterations for r in cam.design.starts)
+    print(
+        f"sc400 optimise 7500 rpm SL 8000: RMS {base:.3f} -> {opt:.3f} N m "
+        f"({100 * (1 - opt / base):.1f} % lower), {len(cam.design.starts)} starts, "
+        f"{iterations} SLSQP iterations, all rules hold: {run.all_hold}"
+    )
+    print(f"runs: {', '.join(f'{w:.3f}' for w in walls)} s")
+    wall = min(walls)
+    print(f"wall_s={wall:.3f}")
+    return wall
+
+
+if __name__ == "__main__":
+    main()
