@@ -87,6 +87,53 @@ fn hanging_strand_carries_the_weight_below_each_joint() {
     }
 }
 
+#[test]
+fn plucked_strand_vibrates_at_the_string_frequency() {
+    // Fixed at the anchor, pulled by a constant force T along x at the other
+    // end (transversally free): a fixed-free string, f1 = c / (4 L), c = sqrt(T/rho).
+    let n = 24;
+    let t = 500.0;
+    let mut c = chain(n, 0.0, false);
+    c["anchor"] = json!([0.0, 0.0]);
+    c["end_force"] = json!([t, 0.0]);
+    let x: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * P).collect();
+    let s = spec(c, x, vec![0.0; n], vec![0.0; n]);
+    let model = Model::from_json(&s.to_string()).unwrap();
+    let mut sim = Simulation::new(model, None, None);
+    sim.relax(2e4, 200_000, 1e-7);
+    let length = sim.data.front[n - 1][0];
+    // Pluck: transverse velocity in the shape of the first mode, sin(pi x / 2L).
+    for i in 0..n {
+        sim.data.vy[i] = 0.05 * (PI * sim.data.x[i] / (2.0 * length)).sin();
+    }
+    sim.state_changed();
+    let end = n - 1;
+    let mut crossings = vec![];
+    let mut last = 0.0;
+    // Downward zero crossings of the free end's displacement (its velocity
+    // also carries the fast axial and link-rotation chatter).
+    let mut prev_y = sim.data.y[end];
+    while sim.data.time < 0.1 {
+        sim.run(1);
+        let y = sim.data.y[end];
+        if prev_y > 0.0 && y <= 0.0 {
+            let f = prev_y / (prev_y - y);
+            crossings.push(last + f * sim.dt);
+        }
+        prev_y = y;
+        last = sim.data.time;
+    }
+    assert!(crossings.len() >= 4);
+    let periods = (crossings.len() - 1) as f64;
+    let f = periods / (crossings[crossings.len() - 1] - crossings[0]);
+    let rho = M / (length / n as f64);
+    let expect = (t / rho).sqrt() / (4.0 * length);
+    // A chain of 24 links is a string to within the discreteness of the
+    // first mode, (pi / 4N)^2 / 6 ~ 7e-5, and the links' rotary inertia:
+    // 0.2 % leaves room for both (measured 1.1e-4).
+    assert!((f - expect).abs() < 2e-3 * expect, "{f} Hz vs {expect} Hz");
+}
+
 /// A ring of n links as a regular polygon turning at omega about the origin,
 /// each joint opened by `gap`.
 fn ring(n: usize, gap: f64, omega: f64, damping: f64) -> Simulation {
