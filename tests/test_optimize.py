@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import tomli_w
 
 import camchain.engine
 from camchain.cli import main as cli
@@ -99,6 +100,7 @@ def test_design_terms_restate_the_follower_response(name):
                 / (np.pi * r.contact_width * t.hertz_radius)
             )
             np.testing.assert_allclose(p_terms, p_analysis, rtol=1e-10)
+            np.testing.assert_allclose(t.friction_arm, r.friction_arm[inside], rtol=1e-12)
             if t.pitch_curvature is not None:
                 rho = 1.0 / t.pitch_curvature - lobe.follower.roller_radius
                 np.testing.assert_allclose(rho, r.profile_radius[inside], rtol=1e-10)
@@ -136,10 +138,22 @@ def test_complex_step_partials_agree_with_central_differences(sc400):
             np.testing.assert_allclose(exact, fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(fd)))
 
 
+def _with_roller_friction(engine, mu):
+    """The engine with rolling resistance on every roller (follower friction torque)."""
+    data = engine.config.model_dump(mode="json", exclude_none=True)
+    for cam in data["camshafts"]:
+        for lobe in cam["lobes"]:
+            lobe["follower"]["rolling_friction"] = mu
+    cfg = camchain.engine.parse_config(tomli_w.dumps(data))
+    return camchain.engine.compile_engine(cfg)
+
+
 @pytest.mark.parametrize("objective", ["rms", "rms-range", "peak", "mix"])
-def test_objective_and_constraint_gradients_are_exact(sc400, objective):
-    st = design_settings(sc400, design_rpm=7500, limit_rpm=8000, objective=objective, n_points=360)
-    problem = _Problem(sc400.camshafts[0], st)
+@pytest.mark.parametrize("friction", [0.0, 0.02])
+def test_objective_and_constraint_gradients_are_exact(sc400, objective, friction):
+    engine = sc400 if friction == 0 else _with_roller_friction(sc400, friction)
+    st = design_settings(engine, design_rpm=7500, limit_rpm=8000, objective=objective, n_points=360)
+    problem = _Problem(engine.camshafts[0], st)
     rng = np.random.default_rng(3)
     x = problem.start_x(rng.normal(0.0, 0.2, problem.ny))
     d = rng.normal(size=problem.nx) * 1e-5
@@ -348,6 +362,17 @@ def test_example_pins_its_key_numbers():
     assert out["rms_reduction_pct"] == pytest.approx(31.5, abs=0.3)
     assert out["baseline_rms_Nm"] == pytest.approx(5.431, abs=1e-3)
     assert out["all_hold"]
+
+
+def test_objective_with_follower_friction_matches_the_analysis_torque(sc400):
+    """With rolling resistance the optimiser's torque is the analysis' torque (whose
+    RMS the report shows), so friction is optimised, not ignored."""
+    engine = _with_roller_friction(sc400, 0.02)
+    st = design_settings(engine, design_rpm=7500, limit_rpm=8000)
+    problem = _Problem(engine.camshafts[0], st)
+    torque, _ = problem._torque(np.zeros(problem.ny))
+    result = analyse_camshaft(engine.camshafts[0], [7500], 720)
+    np.testing.assert_allclose(torque, result.torque[0], rtol=1e-12, atol=1e-12)
 
 
 def test_never_worse_holds_when_the_start_is_the_optimum(sc400):

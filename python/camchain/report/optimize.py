@@ -9,7 +9,7 @@ import numpy as np
 
 from camchain.report.torque import check_display
 from camchain.valvetrain.analysis import CamshaftAnalysis, analyse_camshaft
-from camchain.valvetrain.design import DesignRun
+from camchain.valvetrain.design import DesignRun, timing_rule_text
 
 PROFILE_POINTS = 1440  # points of a written cam profile (0.25 deg)
 
@@ -36,11 +36,7 @@ def _check_text(c) -> str:
 
 def summary_table(run: DesignRun) -> str:
     s = run.settings
-    timing = (
-        "free"
-        if s.check_timing_tol is None
-        else f"within {np.rad2deg(s.check_timing_tol):g} crank deg"
-    )
+    timing = timing_rule_text(s.check_timing_tol)
     lines = [
         f"optimise '{run.engine.name}': objective {s.objective} at {s.design_rpm:.0f} rpm, "
         f"SL {s.limit_rpm:.0f} rpm, degree {s.degree}, check-lift timing {timing} "

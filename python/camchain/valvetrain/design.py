@@ -177,17 +177,20 @@ def optimized_toml(engine: Engine, cams: tuple[Camshaft, ...], settings: DesignS
                 ],
             }
     data["speeds"]["limit"] = f"{settings.limit_rpm:.12g} rpm"
-    timing = (
-        "free"
-        if settings.check_timing_tol is None
-        else f"within {np.rad2deg(settings.check_timing_tol):g} crank deg"
-    )
+    timing = timing_rule_text(settings.check_timing_tol)
     data.setdefault("notes", []).append(
         f"camchain optimize: objective {settings.objective} at {settings.design_rpm:.0f} rpm "
         f"(range {settings.speed_range_rpm[0]:.0f}-{settings.speed_range_rpm[1]:.0f} rpm), "
         f"SL {settings.limit_rpm:.0f} rpm, degree {settings.degree}, check-lift timing {timing}"
     )
     return tomli_w.dumps(data)
+
+
+def timing_rule_text(tol: float | None) -> str:
+    """How the check-lift timing is held, in words (tol in crank rad)."""
+    if tol is None:
+        return "free"
+    return "fixed" if tol == 0 else f"within {np.rad2deg(tol):g} crank deg"
 
 
 def _crank_deg(theta_cam: float, ratio: float) -> float:

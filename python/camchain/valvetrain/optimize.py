@@ -153,11 +153,6 @@ def check_lift_angles(lift, height: float, n: int = 20001) -> tuple[float, float
     return opening, closing
 
 
-def _wrap_near(angle: float, reference: float) -> float:
-    """``angle`` shifted by whole turns to lie within half a turn of ``reference``."""
-    return reference + float(np.mod(angle - reference + np.pi, TWO_PI) - np.pi)
-
-
 # ---------------------------------------------------------------- problem set-up
 
 
@@ -340,7 +335,7 @@ class _Problem:
             self.m4 = (n2**5 - n1**5) / (5.0 * (n2 - n1))
         else:
             self.m2, self.m4 = self.w_design**2, self.w_design**4
-        self._cache_key = None
+        self._cache_key = self._stack_key = None
         self.values_only = False
         y0 = np.zeros(self.ny)
         self.j0 = self._moments(y0)[0]
@@ -559,11 +554,23 @@ class _Problem:
             groups.append(("peak_bound", cam.name, x[-1] + t / self.peak0, above))
         return groups
 
+    def _stacked(self, x):
+        """(g, dg/dx) at x, cached: SLSQP asks for both at the same point."""
+        key = x.tobytes()
+        if key != self._stack_key:
+            groups = self.constraint_groups(x)
+            self._stack = (
+                np.concatenate([g[2] for g in groups]),
+                np.vstack([g[3] for g in groups]),
+            )
+            self._stack_key = key
+        return self._stack
+
     def constraints(self, x):
-        return np.concatenate([g[2] for g in self.constraint_groups(x)])
+        return self._stacked(x)[0]
 
     def constraints_jac(self, x):
-        return np.vstack([g[3] for g in self.constraint_groups(x)])
+        return self._stacked(x)[1]
 
     def start_x(self, y):
         if not self.uses_peak:
