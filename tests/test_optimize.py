@@ -388,3 +388,37 @@ def test_never_worse_holds_when_the_start_is_the_optimum(sc400):
         from_baseline=False,
     )
     assert again.objective_optimized <= d.objective_optimized * (1 + 1e-6)
+
+
+def test_closed_form_range_rms_is_the_speed_average_of_the_analysis_rms(sc400):
+    """RMS^2 averaged uniformly over engine speed from the A and B moments equals the
+    numerical average of the analysis' RMS^2 (Simpson over 401 speeds)."""
+    from scipy.integrate import simpson
+
+    st = design_settings(
+        sc400, design_rpm=7500, limit_rpm=8000, objective="rms-range", speed_range_rpm=(4000, 8000)
+    )
+    problem = _Problem(sc400.camshafts[0], st)
+    closed = problem._moments(np.zeros(problem.ny))[0]
+    speeds = np.linspace(4000, 8000, 401)
+    rms = np.array(analyse_camshaft(sc400.camshafts[0], speeds, 720).summary.rms_Nm)
+    numeric = simpson(rms**2, x=speeds) / (8000 - 4000)
+    assert closed == pytest.approx(numeric, rel=1e-9)
+
+
+def test_json_carries_the_promised_fields(headline):
+    _, out, _ = headline
+    for side in ("baseline", "optimized"):
+        for key in (
+            "speeds_rpm",
+            "rms_Nm",
+            "peak1_Nm",
+            "peak2_Nm",
+            "float_speed_rpm",
+            "hertz_max_MPa",
+        ):
+            assert key in out[side], (side, key)
+    for c in out["constraints"].values():
+        assert {"value", "limit", "holds"} <= set(c)
+    assert out["config_path"].endswith("optimized.toml")
+    assert len(out["runs"]) == 1 and out["runs"][0]["limit_rpm"] == 8000.0
