@@ -203,16 +203,11 @@ def _equalities(block_lift, lobe: Lobe, settings: DesignSettings, ratio: float, 
 
 
 def _lobe_block(
-    lobe: Lobe,
-    start: Lobe,
-    settings: DesignSettings,
-    theta: np.ndarray,
-    ratio: float,
-    y_start: int,
+    lobe: Lobe, settings: DesignSettings, theta: np.ndarray, ratio: float, y_start: int
 ) -> _LobeBlock:
-    """``lobe`` is the reference (max lift, area, timing come from it), ``start`` the
-    design the variables start from."""
-    lift = design_lift(start, settings)
+    """Variables, equalities and linear rules of one lobe; its baseline lift is both the
+    start (y = 0) and the reference of max lift, area and timing."""
+    lift = design_lift(lobe, settings)
     n = len(lift.control_points)
     inner = slice(BOUNDARY_ZEROS, n - BOUNDARY_ZEROS)
     base_oc = check_lift_angles(lobe.lift, settings.check_lift)
@@ -318,7 +313,7 @@ class _Problem:
         self.blocks = []
         start_y = 0
         for lobe in cam.lobes:
-            block = _lobe_block(lobe, lobe, settings, self.theta, ratio, start_y)
+            block = _lobe_block(lobe, settings, self.theta, ratio, start_y)
             self.blocks.append(block)
             start_y = block.y_slice.stop
         self.ny = start_y
@@ -444,7 +439,7 @@ class _Problem:
         return w * ratio + (1.0 - w) * float(x[-1]), grad
 
     def objective_value(self, y) -> float:
-        """The objective in N m at y (RMS, range RMS, peak or the mix)."""
+        """The objective at y: RMS, range RMS or peak in N m; the mix is dimensionless."""
         obj = self.settings.objective
         rms = math.sqrt(max(self._moments(y)[0], 0.0))
         peak = float(np.max(np.abs(self._torque(y)[0])))
