@@ -196,8 +196,11 @@ fn tooth_contacts(m: &Model, d: &mut Data) {
         let mut force = [0.0, 0.0];
         let mut contacts = [Contact::default(); 4];
         let law = &m.tooth_contact;
-        for j in 0..n {
-            let pin = d.rear[j];
+        // Pins: the rear pin of every link, plus the front pin of the last
+        // link of an open strand.
+        let n_pins = if m.closed { n } else { n + 1 };
+        for j in 0..n_pins {
+            let pin = if j < n { d.rear[j] } else { d.front[n - 1] };
             let rel = sub(pin, centre);
             let r2 = dot(rel, rel);
             if r2 < sp.detect_r2_min || r2 > sp.detect_r2_max {
@@ -225,9 +228,10 @@ fn tooth_contacts(m: &Model, d: &mut Data) {
                     },
                 ) => {
                     let has_behind = m.closed || j > 0;
+                    let has_ahead = j < n;
                     let links = [(j + n - 1) % n, j];
                     for (side, &i) in links.iter().enumerate() {
-                        if side == 0 && !has_behind {
+                        if (side == 0 && !has_behind) || (side == 1 && !has_ahead) {
                             continue;
                         }
                         let ex = [d.cs[i], d.sn[i]];
@@ -304,10 +308,12 @@ fn tooth_contacts(m: &Model, d: &mut Data) {
                             law.max_depth,
                         ),
                     ];
+                    // The roller belongs to the link ahead (the last link for the end pin).
+                    let i = j.min(n - 1);
                     for c in found.iter().flatten() {
-                        note_depth(d, c.depth, WHERE_TOOTH, k, j);
+                        note_depth(d, c.depth, WHERE_TOOTH, k, i);
                         // A free roller: no friction torque reaches the link.
-                        let f = apply_contact(d, j, c, &body, law, false);
+                        let f = apply_contact(d, i, c, &body, law, false);
                         force = sub(force, f);
                         torque -= cross(sub(c.point, centre), f);
                     }
@@ -443,7 +449,7 @@ fn guide_and_sprocket_motion(m: &Model, d: &mut Data) {
 
 /// Evaluate all forces at the current state.
 pub fn evaluate(m: &Model, d: &mut Data) {
-    d.max_stretch = f64::NEG_INFINITY;
+    d.max_stretch = 0.0;
     d.max_depth = 0.0;
     kinematics(m, d);
     bushings(m, d);

@@ -153,7 +153,7 @@ pub fn step(m: &Model, d: &mut Data, dt: f64) -> bool {
 
 fn check(m: &Model, d: &mut Data) -> bool {
     let t = d.time;
-    if d.max_stretch > DIVERGED_STRETCH_PER_PITCH * m.pitch || !d.max_stretch.is_finite() {
+    if d.max_stretch > DIVERGED_STRETCH_PER_PITCH * m.pitch {
         d.status = Status::Diverged {
             time: t,
             element: format!("bushing at joint {}", d.max_stretch_joint),

@@ -453,8 +453,13 @@ impl Model {
 
     pub fn new(spec: ModelSpec) -> Result<Model, ModelError> {
         let c = &spec.chain;
-        if c.n_links < 2 {
-            return err(format!("chain.n_links = {}: need at least 2", c.n_links));
+        let least = if c.closed { 3 } else { 1 };
+        if c.n_links < least {
+            return err(format!(
+                "chain.n_links = {}: a {} needs at least {least}",
+                c.n_links,
+                if c.closed { "closed loop" } else { "strand" }
+            ));
         }
         positive("chain.pitch", c.pitch)?;
         positive("chain.link_mass", c.link_mass)?;
