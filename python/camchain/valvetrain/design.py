@@ -12,6 +12,7 @@ import numpy as np
 import tomli_w
 
 from camchain.config.base import ConfigError
+from camchain.config.units import from_si
 from camchain.engine import Engine, compile_engine, parse_config
 from camchain.valvetrain.analysis import DEFAULT_POINTS, CamshaftAnalysis, analyse_camshaft
 from camchain.valvetrain.camshaft import Camshaft
@@ -162,19 +163,17 @@ def report_speeds(settings: DesignSettings) -> np.ndarray:
 
 
 def optimized_toml(engine: Engine, cams: tuple[Camshaft, ...], settings: DesignSettings) -> str:
-    """The engine with every lobe's lift replaced by its optimised Bezier; control
-    points to 12 significant digits (the default 6 would move a lift that sits on a
-    limit by up to 10 nm), SL set to the design's."""
+    """The engine with every lobe's lift replaced by its optimised Bezier (quantities
+    to 12 significant digits, so a lift that sits on a limit stays on it), SL set to
+    the design's."""
     data = engine.config.model_dump(mode="json", exclude_none=True)
     ratio = engine.config.crank_to_cam_ratio
     for cam_data, cam in zip(data["camshafts"], cams, strict=True):
         for lobe_data, lobe in zip(cam_data["lobes"], cam.lobes, strict=True):
             lobe_data["lift"] = {
                 "law": "bezier",
-                "duration_crank": f"{np.rad2deg(lobe.lift.duration * ratio):.12g} deg",
-                "control_points": [
-                    "0 mm" if c == 0 else f"{c * 1e3:.12g} mm" for c in lobe.lift.control_points
-                ],
+                "duration_crank": from_si(lobe.lift.duration * ratio, "deg"),
+                "control_points": [from_si(c, "mm") for c in lobe.lift.control_points],
             }
     data["speeds"]["limit"] = f"{settings.limit_rpm:.12g} rpm"
     timing = timing_rule_text(settings.check_timing_tol)
