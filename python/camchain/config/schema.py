@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 from pydantic import Field, PositiveInt, model_validator
 
 from camchain.config.base import StrictModel
+from camchain.config.drive import DriveConfig
 from camchain.config.units import (
     Angle,
     Force,
@@ -160,6 +161,7 @@ class EngineConfig(StrictModel):
     crank_to_cam_ratio: Annotated[float, Positive] = 2.0
     speeds: SpeedsConfig
     camshafts: list[CamshaftConfig] = Field(min_length=1)
+    drive: DriveConfig | None = None
     notes: list[str] = []
 
     @model_validator(mode="after")

@@ -195,12 +195,18 @@ def compile_drive(
                     "dv_dtheta": resample_periodic(c.cam_angle_rad, c.dV_dtheta),
                     "phase": phase,
                 }
+            friction, viscous = s.friction_torque, s.viscous_torque
+            if s.load is not None and s.load.kind == "valve_train":
+                # The camshaft's own bearing friction travels with its tables.
+                c = loads[s.load.camshaft]
+                friction += float(getattr(c, "bearing_friction", 0.0))
+                viscous += float(getattr(c, "bearing_viscous", 0.0))
             motion = {
                 "kind": "free",
                 "inertia": s.inertia,
                 "load": load,
-                "friction_torque": s.friction_torque,
-                "viscous_torque": s.viscous_torque,
+                "friction_torque": friction,
+                "viscous_torque": viscous,
             }
         sp = {
             "name": s.name,
