@@ -1,0 +1,24 @@
+"""The chain-drive example is importable; its key numbers are pinned here."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def test_tw550_chain_drive_example():
+    spec = importlib.util.spec_from_file_location("ex", EXAMPLES / "chain_drive_tw550.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    out = module.main(crank_revs=1.0)
+    # Pinned from this build (deterministic); 3 % leaves room for small
+    # changes of the valve-train tables that load the cams, not for a
+    # change of the drive physics.
+    assert out[1000.0]["tension_rms"] == pytest.approx(164.4, rel=0.03)
+    assert out[6000.0]["tension_rms"] == pytest.approx(272.2, rel=0.03)
+    for rpm, s in out.items():
+        assert s["speed_mean_inlet"] == pytest.approx(rpm * math.pi / 60, rel=2e-3)
+        assert s["timing_error_range_inlet"] < math.radians(1.5)
