@@ -19,6 +19,8 @@ def test_tw550_chain_drive_example():
     # change of the drive physics.
     assert out[1000.0]["tension_rms"] == pytest.approx(164.4, rel=0.03)
     assert out[6000.0]["tension_rms"] == pytest.approx(272.2, rel=0.03)
-    for rpm, s in out.items():
-        assert s["speed_mean_inlet"] == pytest.approx(rpm * math.pi / 60, rel=2e-3)
+    # One crank turn is half a cam turn, over which the cam speed swings with
+    # its load; that it keeps time (2:1 within 1.5 deg) is the check.
+    for s in out.values():
         assert s["timing_error_range_inlet"] < math.radians(1.5)
+        assert s["timing_error_range_exhaust"] < math.radians(1.5)
