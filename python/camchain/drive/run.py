@@ -97,7 +97,18 @@ def simulate(
 ) -> xr.Dataset:
     """Simulate the drive; record from `settle_time` to `t_end` [s], or for
     `crank_revs` crank revolutions after settling. Returns an xarray Dataset;
-    a diverged run warns (DriveDiverged) and returns what it computed."""
+    a diverged run warns (DriveDiverged) and returns what it computed.
+
+    The run starts from the static pre-load (dynamic relaxation with the
+    crank held) with every body at the velocity of the chain running at the
+    crank speed, so it begins without a shock.
+
+    Step: `dt` if given, else `safety` (default ``run.step_safety`` = 0.5)
+    times the stability limit 2 / omega_max of velocity Verlet, with
+    omega_max^2 = (4 k_bushing + 2 k_contact) / m_pin from the stiffest
+    elements (m_pin: link mass seen at a pin, 1/m_pin = 1/m + (p/2)^2 / I);
+    ``attrs["dt_rule"]`` says which. Forces in the Dataset are means over each
+    sample interval, states are sampled at its end."""
     run = model.config.run
     sim, omega = build(model, rpm, dt, safety)
     settle = run.settle_time if settle_time is None else settle_time
