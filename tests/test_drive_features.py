@@ -40,6 +40,10 @@ def test_tw550_runs_at_half_crank_speed_with_small_timing_error(tw550_start):
         # Chain stretch and chordal action only: well under a degree.
         assert s[f"timing_error_range_{cam}"] < math.radians(1.0)
     assert s["tension_peak"] >= s["tension_peak_per_link"] >= s["tension_rms"] > 0
+    # Per span and sprocket, in the thesis' terms: slack span crank -> inlet,
+    # tight span exhaust -> crank.
+    for where in ["crank->inlet", "inlet", "inlet->exhaust", "exhaust", "exhaust->crank", "crank"]:
+        assert s[f"tension_rms_{where}"] > 0, where
     assert s["plunger_force_max"] > 0
     assert np.abs(ds["timing_error"].sel(sprocket="crank")).max() < 1e-12
 
@@ -98,5 +102,5 @@ def test_a_tracked_link_passes_every_sprocket(tw550_start):
     regions = [str(r) for r in track["region"].values]
     runs = [r for i, r in enumerate(regions) if i == 0 or r != regions[i - 1]]
     start = runs.index("inlet")
-    assert runs[start - 1 : start + 3] == ["span", "inlet", "span", "exhaust"], runs
+    assert runs[start - 1 : start + 3] == ["crank->inlet", "inlet", "inlet->exhaust", "exhaust"]
     assert track["tension"].attrs["units"] == "N"

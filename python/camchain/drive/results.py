@@ -91,13 +91,31 @@ def to_dataset(records: dict, model, attrs: dict) -> xr.Dataset:
 
 
 def regions(ds: xr.Dataset, model) -> np.ndarray:
-    """Where each joint is at each sample: a sprocket name, or 'span'."""
+    """Where each joint is at each sample: on a sprocket (its name) or in the
+    span between two sprockets ('crank->inlet': the span the chain enters
+    after leaving the crank, whatever guides it runs on)."""
     jx, jy = joint_positions(ds)
-    out = np.full(jx.shape, "span", dtype=object)
+    names = np.array(model.sprocket_names, dtype=object)
+    on = np.full(jx.shape, -1)
     half_pitch = 0.5 * model.config.chain.pitch
-    for s, r in zip(model.config.sprockets, model.pitch_radius, strict=True):
+    for k, (s, r) in enumerate(zip(model.config.sprockets, model.pitch_radius, strict=True)):
         near = np.abs(np.hypot(jx - s.centre[0], jy - s.centre[1]) - r) < half_pitch
-        out[near] = s.name
+        on[near] = k
+    n = on.shape[1]
+    out = np.full(on.shape, "span", dtype=object)
+    j = np.arange(n)
+    for i, row in enumerate(on):
+        seated = np.nonzero(row >= 0)[0]
+        if len(seated) == 0:
+            continue
+        out[i, seated] = names[row[seated]]
+        free = row < 0
+        # Joints grow along the travel: the sprocket behind is the last seated
+        # joint below, the one ahead the first above (round the loop).
+        pos = np.searchsorted(seated, j[free])
+        behind = row[seated[(pos - 1) % len(seated)]]
+        ahead = row[seated[pos % len(seated)]]
+        out[i, free] = [f"{names[a]}->{names[b]}" for a, b in zip(behind, ahead, strict=True)]
     return out
 
 
@@ -129,7 +147,7 @@ def summary(ds: xr.Dataset, model) -> dict:
         # tracked link sees, robust against single impacts.
         "tension_peak_per_link": float(t.max(axis=0).mean()),
     }
-    for name in ["span", *model.sprocket_names]:
+    for name in dict.fromkeys(where.ravel()):
         sel = t[where == name]
         if sel.size:
             out[f"tension_peak_{name}"] = float(sel.max())
