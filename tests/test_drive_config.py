@@ -125,3 +125,42 @@ def test_regression_pins_on_a_sprocket_sit_at_its_teeth():
         rel_angle = np.arctan2(rel[on, 1], rel[on, 0]) - model.wrap.sprocket_angle[k]
         frac = rel_angle / (2 * math.pi / s.teeth)
         assert np.abs(frac - np.round(frac)).max() < 1e-3, s.name
+
+
+def _mirrored_tw550():
+    """The tw550 drive mirrored about the y axis, turning counter-clockwise."""
+    import tomllib
+
+    from camchain.drive.cases import TW550_DRIVE_TOML
+
+    def mirror(p):
+        x = p[0].strip()
+        return [x[1:] if x.startswith("-") else "-" + x, p[1]]
+
+    d = tomllib.loads(TW550_DRIVE_TOML)
+    d["crank_rotation"] = "ccw"
+    for s in d["sprockets"]:
+        s["centre"] = mirror(s["centre"])
+    for g in d["guides"]:
+        if "pivot" in g:
+            g["pivot"] = mirror(g["pivot"])
+        g["shoe"]["start"] = mirror(g["shoe"]["start"])
+        g["shoe"]["end"] = mirror(g["shoe"]["end"])
+    t = d["tensioners"][0]
+    t["pad"] = mirror(t["pad"])
+    t["axis_angle"] = f"{180 - float(t['axis_angle'].split()[0])} deg"
+    return load_drive(d)
+
+
+def test_mirrored_drive_turning_the_other_way_gives_the_mirrored_static_state():
+    # Every sign that depends on the travel sense (tooth flanks, plate backs,
+    # loads, assembly) is exercised: gravity is symmetric about the y axis.
+    a = static_preload(compile_drive(tw550_drive()))
+    b = static_preload(compile_drive(_mirrored_tw550()))
+    np.testing.assert_allclose(b["link_x"], -a["link_x"], atol=2e-6)
+    np.testing.assert_allclose(b["link_y"], a["link_y"], atol=2e-6)
+    # Relaxation stops at 1 mm/s: the tensions agree to well below 0.5 N.
+    np.testing.assert_allclose(b["tension"], a["tension"], atol=0.5)
+    assert b["plunger_displacement"].item() == pytest.approx(
+        a["plunger_displacement"].item(), abs=5e-6
+    )
