@@ -61,7 +61,9 @@ def test_failed_run_leaves_no_output(tmp_path, capsys):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("command", [[], ["torque"], ["show"], ["demo"]])
+@pytest.mark.parametrize(
+    "command", [[], ["torque"], ["show"], ["demo"], ["optimize"], ["simulate"]]
+)
 def test_help_on_every_command(command, capsys):
     with pytest.raises(SystemExit) as exc:
         main([*command, "--help"])
@@ -81,3 +83,33 @@ def test_bad_rpm_list_exits_2(capsys):
         main(["torque", "sc400", "--rpm", "4000,fast"])
     assert exc.value.code == 2
     assert "--rpm" in capsys.readouterr().err
+
+
+def test_simulate_summary_and_outputs(tmp_path, capsys):
+    out = tmp_path / "sim"
+    assert (
+        main(["simulate", "tw550", "--rpm", "3000", "--revs", "0.5", "--out", str(out), "--json"])
+        == 0
+    )
+    payload = json.loads(capsys.readouterr().out)
+    stats = payload["summary"]
+    assert stats["tension_peak"] >= stats["tension_rms"] > 0
+    # The cam sprockets turn at half the crank speed on average.
+    assert stats["speed_mean_inlet"] == pytest.approx(0.5 * 3000 * np.pi / 30, rel=0.02)
+    assert {p.name for p in out.iterdir()} == {"drive.nc", "drive.png", "summary.txt"}
+
+
+def test_simulate_divergence_keeps_partial_result_and_exits_2(tmp_path, capsys):
+    out = tmp_path / "sim"
+    code = main(
+        ["simulate", "tw550", "--rpm", "1000", "--revs", "0.2", "--dt", "2e-5", "--out", str(out)]
+    )
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "diverged" in err and "step 2e-05 s" in err
+    assert [p.name for p in out.iterdir()] == ["drive_diverged_partial.nc"]
+
+
+def test_simulate_needs_a_drive(capsys):
+    assert main(["simulate", "sc400"]) == 2
+    assert "no [drive] section" in capsys.readouterr().err

@@ -1,0 +1,74 @@
+"""Tables and plots of a timing-drive simulation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from camchain.report.plots import _pyplot, save
+
+RPM = 60.0 / (2.0 * np.pi)
+
+
+def summary_table(stats: dict, ds: xr.Dataset) -> str:
+    """The drive summary in engineering units."""
+    a = ds.attrs
+    lines = [
+        f"timing drive at {a['crank_speed_rpm']:.0f} crank rpm: {a['t_end'] - a['settle_time']:.4f}"
+        f" s recorded after {a['settle_time']:.4f} s settling, step {a['dt'] * 1e6:.3f} us "
+        f"({a['dt_rule']})",
+        f"  chain tension: peak {stats['tension_peak']:.1f} N, RMS {stats['tension_rms']:.1f} N, "
+        f"mean of each link's peak {stats['tension_peak_per_link']:.1f} N",
+    ]
+    regions = [
+        k.removeprefix("tension_peak_")
+        for k in stats
+        if k.startswith("tension_peak_") and k != "tension_peak_per_link"
+    ]
+    for name in regions:
+        lines.append(
+            f"    {name:<18} peak {stats['tension_peak_' + name]:8.1f} N   "
+            f"RMS {stats['tension_rms_' + name]:8.1f} N"
+        )
+    if "plunger_force_max" in stats:
+        lines.append(
+            f"  tensioner: max force {stats['plunger_force_max']:.1f} N, plunger travel "
+            f"range {stats['plunger_travel_range'] * 1e3:.3f} mm"
+        )
+    for key in (k for k in stats if k.startswith("guide_force_max_")):
+        lines.append(
+            f"  guide {key.removeprefix('guide_force_max_')}: max force {stats[key]:.1f} N"
+        )
+    for s in ds["sprocket"].values:
+        lines.append(
+            f"  sprocket {s:<8} mean {stats[f'speed_mean_{s}'] * RPM:8.1f} rpm, fluctuation "
+            f"{stats[f'speed_fluctuation_{s}'] * RPM:7.1f} rpm, timing error range "
+            f"{np.rad2deg(stats[f'timing_error_range_{s}']):.3f} deg"
+        )
+    return "\n".join(lines)
+
+
+def drive_plot(ds: xr.Dataset, path: Path, joint: int = 0) -> Path:
+    """Tension of one tracked joint, tensioner force and travel, sprocket speeds."""
+    plt = _pyplot()
+    t_ms = ds["time"].values * 1e3
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    axes[0].plot(t_ms, ds["tension"].sel(joint=joint), lw=0.8)
+    axes[0].set_ylabel(f"tension, joint {joint} [N]")
+    if ds.sizes.get("tensioner", 0):
+        axes[1].plot(t_ms, ds["plunger_force"].isel(tensioner=0), lw=0.8, label="force")
+        twin = axes[1].twinx()
+        twin.plot(t_ms, ds["plunger_displacement"].isel(tensioner=0) * 1e3, "C1", lw=0.8)
+        twin.set_ylabel("plunger travel [mm]", color="C1")
+    axes[1].set_ylabel("tensioner force [N]")
+    for s in ds["sprocket"].values:
+        axes[2].plot(t_ms, ds["sprocket_speed"].sel(sprocket=s) * RPM, lw=0.8, label=str(s))
+    axes[2].set_ylabel("sprocket speed [rpm]")
+    axes[2].set_xlabel("time [ms]")
+    axes[2].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"timing drive at {ds.attrs['crank_speed_rpm']:.0f} crank rpm")
+    return save(fig, path)
