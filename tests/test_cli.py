@@ -113,3 +113,20 @@ def test_simulate_divergence_keeps_partial_result_and_exits_2(tmp_path, capsys):
 def test_simulate_needs_a_drive(capsys):
     assert main(["simulate", "sc400"]) == 2
     assert "no [drive] section" in capsys.readouterr().err
+
+
+def test_demo_writes_every_part(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert "what the cam design does to the chain" in text
+    for part in (
+        "sc400/torque",
+        "sc400/optimize",
+        "tw550/torque",
+        "tw550/optimize",
+        "tw550/drive_1000rpm",
+        "tw550/drive_6000rpm",
+        "tw550/drive_6000rpm_optimized",
+    ):
+        assert any((tmp_path / part).iterdir()), part
+    assert (tmp_path / "sc400/optimize/optimized.toml").is_file()

@@ -108,31 +108,9 @@ def _cmd_optimize(args) -> int:
 
 
 def _cmd_demo(args) -> int:
-    """Torque of both reference engines, then the sc400 cam design at 7500 rpm, SL 8000."""
-    from camchain.report import optimize as optimize_report
-    from camchain.report.staging import staged_folder
-    from camchain.report.torque import summary_table, write_outputs
-    from camchain.valvetrain.analysis import analyse_engine
-    from camchain.valvetrain.design import design_settings, run_design
+    from camchain.demo import run_demo
 
-    out = Path(args.out)
-    for name in ("sc400", "tw550"):
-        engine = load_config(name)
-        results = analyse_engine(engine)
-        print(f"== {name}: valve-train torque ({engine.config.description})")
-        for r in results:
-            print(summary_table(r))
-        with staged_folder(out / name / "torque") as scratch:
-            write_outputs(results, scratch)
-
-    engine = load_config("sc400")
-    print("== sc400: torque-minimising cam design, 7500 rpm, SL 8000 rpm")
-    run = run_design(engine, design_settings(engine, design_rpm=7500.0, limit_rpm=8000.0))
-    print(optimize_report.summary_table(run))
-    with staged_folder(out / "sc400" / "optimize") as scratch:
-        optimize_report.write_outputs([run], scratch)
-    print(f"results in {out}/", file=sys.stderr)
-    return 0 if run.all_hold else 1
+    return 0 if run_demo(Path(args.out)) else 1
 
 
 def _cmd_simulate(args) -> int:
