@@ -3,6 +3,16 @@
 //! The model (frozen, compiled from validated config) is kept apart from the
 //! mutable state, as MuJoCo separates `mjModel` and `mjData`. One step is
 //! kinematics -> contact detection -> forces -> integration -> recording.
+//!
+//! - `model`: the spec handed over (JSON or struct) and the frozen `Model`;
+//! - `data`: positions, velocities, force sums and scratch of a run;
+//! - `geometry`: link, tooth and shoe shapes, contact pairs (local detection);
+//! - `forces`: bushing, contact law, tensioner, cam load, driver motion;
+//! - `evaluate`: one force evaluation (the pipeline up to accelerations);
+//! - `integrate`: velocity Verlet step, the step rule, divergence checks;
+//! - `assembly`: static pre-load by dynamic relaxation, running start;
+//! - `record`: sampled states and interval-averaged forces;
+//! - `simulation`: model + data + recorder, what the binding drives.
 
 pub mod assembly;
 pub mod data;
