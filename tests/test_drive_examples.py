@@ -17,8 +17,8 @@ def test_tw550_chain_drive_example():
     # Pinned from this build (deterministic); 3 % leaves room for small
     # changes of the valve-train tables that load the cams, not for a
     # change of the drive physics.
-    assert out[1000.0]["tension_rms"] == pytest.approx(164.4, rel=0.03)
-    assert out[6000.0]["tension_rms"] == pytest.approx(272.2, rel=0.03)
+    assert out[1000.0]["tension_rms"] == pytest.approx(154.9, rel=0.03)
+    assert out[6000.0]["tension_rms"] == pytest.approx(271.6, rel=0.03)
     # One crank turn is half a cam turn, over which the cam speed swings with
     # its load; that it keeps time (2:1 within 1.5 deg) is the check.
     for s in out.values():

@@ -370,6 +370,29 @@ fn guide_contacts(m: &Model, d: &mut Data) {
                         torque -= cross(sub(c.point, pivot), f);
                     }
                 }
+                // A shoe end under the middle of a plate back, which the
+                // corner test above cannot see.
+                let en = [-sense * d.sn[i], sense * d.cs[i]];
+                let back_edge = Edge {
+                    origin: back,
+                    dir: ex,
+                    normal: scale(en, -1.0),
+                    t0: -lb,
+                    t1: lb,
+                };
+                for end in s.ends {
+                    if let Some(depth) = back_edge.depth_of(end, law.max_depth) {
+                        let c = Contact {
+                            point: end,
+                            normal: en,
+                            depth,
+                        };
+                        note_depth(d, depth, WHERE_GUIDE, g, i);
+                        let f = apply_contact(d, i, &c, &body, law, true);
+                        normal_sum += dot(f, c.normal);
+                        torque -= cross(sub(c.point, pivot), f);
+                    }
+                }
             }
         }
         d.g_torque[g] = torque;

@@ -154,3 +154,33 @@ fn regression_front_pin_of_the_last_link_of_a_strand_meets_the_teeth() {
         sim.data.phi[0]
     );
 }
+
+#[test]
+fn regression_a_shoe_end_under_the_middle_of_a_plate_back_carries_it() {
+    // Bug: only the two corners of a plate back were tested against a shoe,
+    // so a shoe end under the middle of a back went unseen and links sank
+    // into the shoe ends and slammed out (tw550 peak tension 20 % high).
+    // Here the shoe (2 mm long) is shorter than the back (6.35 mm): only its
+    // ends can carry the link.
+    let g = 1000.0;
+    let b = 2e-3;
+    let mut s = one_link(silent(), 0.0, 0.0, PI, [0.0, g]);
+    s["guides"] = json!([{
+        "name": "shoe",
+        "shoes": [{"centre": [0.0, b + 0.6], "radius": 0.6, "mid_angle": -PI / 2.0,
+                   "half_angle": 1e-3 / 0.6}],
+    }]);
+    s["initial"]["guide_angle"] = json!([0.0]);
+    let model = Model::from_json(&s.to_string()).unwrap();
+    let mut sim = Simulation::new(model, None, None);
+    let r = sim.relax(5e3, 400_000, 1e-7);
+    assert!(r.converged, "{r:?}");
+    sim.run(1);
+    let w = M * g;
+    assert!((sim.data.g_normal_force[0] - w).abs() < 1e-3 * w);
+    assert!(
+        sim.data.y[0] < 1e-6,
+        "sank into the shoe: y = {}",
+        sim.data.y[0]
+    );
+}
