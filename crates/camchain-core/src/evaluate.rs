@@ -347,6 +347,8 @@ fn guide_contacts(m: &Model, d: &mut Data) {
             let mid = add(s.centre, scale(s.mid_dir, s.radius));
             let reach = s.radius * (1.0 - s.cos_half * s.cos_half).sqrt() + 2.0 * m.pitch;
             let reach2 = reach * reach;
+            // A shoe end can only meet the back of a link whose centre is this close.
+            let near2 = (lb + b + law.max_depth).powi(2);
             for i in 0..n {
                 if (d.x[i] - mid[0]).powi(2) + (d.y[i] - mid[1]).powi(2) > reach2 {
                     continue;
@@ -381,6 +383,9 @@ fn guide_contacts(m: &Model, d: &mut Data) {
                     t1: lb,
                 };
                 for end in s.ends {
+                    if (d.x[i] - end[0]).powi(2) + (d.y[i] - end[1]).powi(2) > near2 {
+                        continue;
+                    }
                     if let Some(depth) = back_edge.depth_of(end, law.max_depth) {
                         let c = Contact {
                             point: end,
