@@ -22,11 +22,12 @@ use crate::geometry::vec2::turn_small;
 use crate::model::{Model, SprocketMotion, TensionerLawSpec, DIVERGED_STRETCH_PER_PITCH};
 
 /// Fraction of the stability limit used by default. On the tw550 drive at
-/// 6000 rpm (0.2 s) halving this step moves the RMS tension 0.2 % and the
-/// mean of the links' peaks 2 %; at 0.7 those peaks drop 5-9 %. The runs stay
-/// stable up to about 1.3x the limit (the bound is conservative). The single
-/// largest tension of a run is an extreme of chaotic impacts and scatters by
-/// +-10 % at any step.
+/// 6000 rpm (0.2 s) halving this step moves the RMS tension 0.6 % and the
+/// mean of the links' peaks 0.7 %; over safeties 0.125..1.0 that peak
+/// scatters within +-2.5 % and the RMS within 0.5 %. Runs stay stable up to
+/// about 1.3x the limit (the bound is conservative). The single largest
+/// tension of a run is an extreme of chaotic impacts and scatters by +-7 %
+/// at any step.
 pub const DEFAULT_SAFETY: f64 = 0.5;
 
 /// The step the solver uses and why.
