@@ -66,13 +66,20 @@ def test_bad_input_one_message_exit_2(tmp_path, capsys, old, new, words):
         assert w in err, (w, err)
 
 
+INLET_LIFT = (
+    'lift = { law = "bezier", duration_crank = "270 deg", max_lift = "8.5 mm", '
+    "shape = [0, 0, 0, 0, 1, 1, 1, 1, 1, 0, 0, 0, 0] }"
+)
+
+
+def with_table_lift(csv_name: str) -> str:
+    """sc400 with its inlet lift read from a CSV table."""
+    assert INLET_LIFT in SC400
+    return SC400.replace(INLET_LIFT, f'lift = {{ law = "table", file = "{csv_name}" }}', 1)
+
+
 def test_missing_lift_table_file(tmp_path, capsys):
-    text = SC400.replace(
-        'lift = { law = "bezier", duration_crank = "270 deg", max_lift = "8.5 mm", '
-        "shape = [0, 0, 0, 0, 1, 1, 1, 1, 1, 0, 0, 0, 0] }",
-        'lift = { law = "table", file = "measured_inlet.csv" }',
-    )
-    code, err = run_cli(tmp_path, text, capsys)
+    code, err = run_cli(tmp_path, with_table_lift("measured_inlet.csv"), capsys)
     assert code == 2
     assert "measured_inlet.csv" in err and "no such file" in err
 
@@ -82,12 +89,7 @@ def test_lift_table_must_hold_the_whole_event(tmp_path, capsys):
         "angle_deg,lift_mm\n"
         + "".join(f"{a},{max(0.0, 8.0 - 0.1 * a):.4f}\n" for a in range(0, 120))
     )
-    text = SC400.replace(
-        'lift = { law = "bezier", duration_crank = "270 deg", max_lift = "8.5 mm", '
-        "shape = [0, 0, 0, 0, 1, 1, 1, 1, 1, 0, 0, 0, 0] }",
-        'lift = { law = "table", file = "cut.csv" }',
-    )
-    code, err = run_cli(tmp_path, text, capsys)
+    code, err = run_cli(tmp_path, with_table_lift("cut.csv"), capsys)
     assert code == 2
     assert "cut.csv" in err and "start and end with the valve closed" in err
 
