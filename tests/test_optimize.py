@@ -138,12 +138,15 @@ def test_complex_step_partials_agree_with_central_differences(sc400):
             np.testing.assert_allclose(exact, fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(fd)))
 
 
-def _with_roller_friction(engine, mu):
-    """The engine with rolling resistance on every roller (follower friction torque)."""
+def _with_roller_friction(engine, mu, ramp=None):
+    """The engine with rolling resistance on every roller (follower friction torque)
+    and, if given, lash ramps ``{"height": ..., "duration_crank": ...}`` on every lobe."""
     data = engine.config.model_dump(mode="json", exclude_none=True)
     for cam in data["camshafts"]:
         for lobe in cam["lobes"]:
             lobe["follower"]["rolling_friction"] = mu
+            if ramp is not None:
+                lobe["ramp"] = ramp
     cfg = camchain.engine.parse_config(tomli_w.dumps(data))
     return camchain.engine.compile_engine(cfg)
 
@@ -364,10 +367,12 @@ def test_example_pins_its_key_numbers():
     assert out["all_hold"]
 
 
-def test_objective_with_follower_friction_matches_the_analysis_torque(sc400):
+@pytest.mark.parametrize("ramp", [None, {"height": "0.2 mm", "duration_crank": "30 deg"}])
+def test_objective_with_follower_friction_matches_the_analysis_torque(sc400, ramp):
     """With rolling resistance the optimiser's torque is the analysis' torque (whose
-    RMS the report shows), so friction is optimised, not ignored."""
-    engine = _with_roller_friction(sc400, 0.02)
+    RMS the report shows), so friction is optimised, not ignored; with lash ramps the
+    torque on the ramps (outside the valve event) is in it too."""
+    engine = _with_roller_friction(sc400, 0.02, ramp)
     st = design_settings(engine, design_rpm=7500, limit_rpm=8000)
     problem = _Problem(engine.camshafts[0], st)
     torque, _ = problem._torque(np.zeros(problem.ny))

@@ -19,7 +19,6 @@ from camchain.valvetrain.camshaft import Camshaft
 from camchain.valvetrain.checks import RPM, Check
 from camchain.valvetrain.lift import TWO_PI
 from camchain.valvetrain.optimize import (
-    OBJECTIVES,
     CamshaftDesign,
     DesignSettings,
     PrecisionPoint,
@@ -56,8 +55,6 @@ def design_settings(
     if speed_range_rpm is None:
         speed_range_rpm = (sp.range[0] * RPM, sp.range[1] * RPM)
     n1, n2 = (float(v) for v in speed_range_rpm)
-    if objective not in OBJECTIVES:
-        raise ConfigError(f"--objective {objective!r}: allowed are {', '.join(OBJECTIVES)}")
     if not 0 < n1 < n2:
         raise ConfigError(f"--range {n1:g}:{n2:g}: needs 0 < N1 < N2 (engine rpm)")
     if design_rpm <= 0:

@@ -24,14 +24,14 @@ names the rule and by how much it fails.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.linalg import null_space
 from scipy.optimize import differential_evolution, minimize
 
 from camchain.config.base import ConfigError
-from camchain.valvetrain.analysis import cam_grid, cam_speed
+from camchain.valvetrain.analysis import analyse_camshaft, cam_grid, cam_speed
 from camchain.valvetrain.camshaft import Camshaft, Lobe
 from camchain.valvetrain.lift import BOUNDARY_ZEROS, TWO_PI, BezierLift, elevate
 from camchain.valvetrain.rocker import RollerRocker
@@ -83,6 +83,12 @@ class DesignSettings:
     seed: int = 0
     margin: float = 2.0e-3  # relative margin on speed, stress and radius limits
 
+    def __post_init__(self):
+        if self.objective not in OBJECTIVES:
+            raise ConfigError(
+                f"--objective {self.objective!r}: allowed are {', '.join(OBJECTIVES)}"
+            )
+
 
 @dataclass(frozen=True)
 class StartResult:
@@ -105,7 +111,6 @@ class CamshaftDesign:
     starts: tuple[StartResult, ...]
     used_global: bool
     max_violation: float
-    groups: dict[str, float] = field(default_factory=dict)  # worst scaled value per rule
 
 
 # ---------------------------------------------------------------- lift parametrisation
@@ -177,9 +182,10 @@ def _rows(lift, theta: np.ndarray, order: int) -> np.ndarray:
     return lift.basis(np.mod(np.atleast_1d(theta), TWO_PI))[order]
 
 
-def _equalities(block_lift, lobe: Lobe, settings: DesignSettings, ratio: float, base_open_close):
+def _equalities(
+    block_lift, lobe: Lobe, settings: DesignSettings, ratio: float, max_lift, base_open_close
+):
     """Rows E and values e of the precision points (full coefficient space)."""
-    _, max_lift = lobe.lift.peak()
     rows, vals = [], []
     peak = lobe.max_lift_angle
     rows += [_rows(block_lift, peak, 0)[0], _rows(block_lift, peak, 1)[0] * block_lift.duration]
@@ -210,13 +216,14 @@ def _lobe_block(
     lift = design_lift(lobe, settings)
     n = len(lift.control_points)
     inner = slice(BOUNDARY_ZEROS, n - BOUNDARY_ZEROS)
+    _, max_lift = lobe.lift.peak()
     base_oc = check_lift_angles(lobe.lift, settings.check_lift)
     if settings.check_timing_tol is not None and not np.all(np.isfinite(base_oc)):
         raise ConfigError(
             f"lobe '{lobe.name}': the baseline never reaches the check lift "
             f"{settings.check_lift * 1e3:g} mm, so its timing cannot be held"
         )
-    e_rows, e_vals = _equalities(lift, lobe, settings, ratio, base_oc)
+    e_rows, e_vals = _equalities(lift, lobe, settings, ratio, max_lift, base_oc)
     e_inner = e_rows[:, inner]
     norm = np.linalg.norm(e_inner, axis=1, keepdims=True)
     e_inner, e_vals_n = e_inner / norm, e_vals / norm[:, 0]
@@ -243,23 +250,21 @@ def _lobe_block(
     full = lift.basis(theta[idx])
     mats = tuple(m[:, inner] @ null * VARIABLE_SCALE for m in full[:3])
     offsets = tuple(m @ particular for m in full[:3])
-    _, max_lift = lobe.lift.peak()
-    ny = null.shape[1]
-    force_ref = lobe.rate * (lobe.preload_length + max_lift)
     block = _LobeBlock(
-        lobe,
-        lift,
-        inner,
-        null,
-        particular,
-        slice(y_start, y_start + ny),
-        idx,
-        mats,
-        offsets,
-        tuple(lift.ramp(theta[idx])),
-        [],
-        max_lift,
-        force_ref,
+        lobe=lobe,
+        lift=lift,
+        inner=inner,
+        null=null,
+        particular=particular,
+        y_slice=slice(y_start, y_start + null.shape[1]),
+        idx=idx,
+        mats=mats,
+        offsets=offsets,
+        ramp=tuple(lift.ramp(theta[idx])),
+        lin_rows=[],
+        max_lift=max_lift,
+        # spring force at max lift: the scale of the force rules
+        force_ref=lobe.rate * (lobe.preload_length + max_lift),
     )
     block.lin_rows = _linear_rows(block, settings, ratio, base_oc, u[idx])
     return block
@@ -281,6 +286,7 @@ def _linear_rows(block, settings, ratio, base_oc, u_event):
     w = area_weights(lift)
     area0 = lift_area(block.lobe.lift)
     a_row = (w[block.inner] @ block.null * VARIABLE_SCALE)[None, :]
+    # A hair above the limit: the check integrates the written lift by dense samples.
     limit = area0 * (1.0 - settings.area_tolerance) * (1.0 + 1e-7)
     rows.append(("lift_area", a_row / area0, np.array([(w @ block.particular - limit) / area0])))
     tol = settings.check_timing_tol
@@ -302,11 +308,7 @@ def _linear_rows(block, settings, ratio, base_oc, u_event):
 class _Problem:
     """Objective and constraints of one camshaft in the variables y (and the peak bound t)."""
 
-    def __init__(self, cam: Camshaft, settings: DesignSettings):
-        if settings.objective not in OBJECTIVES:
-            raise ConfigError(
-                f"--objective {settings.objective!r}: allowed are {', '.join(OBJECTIVES)}"
-            )
+    def __init__(self, cam: Camshaft, settings: DesignSettings, values_only: bool = False):
         self.cam, self.settings = cam, settings
         ratio = cam.crank_to_cam_ratio
         self.theta = cam_grid(settings.n_points)
@@ -317,6 +319,7 @@ class _Problem:
             self.blocks.append(block)
             start_y = block.y_slice.stop
         self.ny = start_y
+        self.p_fixed, self.q_fixed = _torque_off_events(self.blocks, self.theta)
         self.uses_peak = settings.objective in ("peak", "mix")
         self.nx = self.ny + (1 if self.uses_peak else 0)
         grow = 1.0 + settings.margin
@@ -331,17 +334,18 @@ class _Problem:
         else:
             self.m2, self.m4 = self.w_design**2, self.w_design**4
         self._cache_key = self._stack_key = None
-        self.values_only = False
+        self.values_only = False  # the start quantities below need the Jacobians
         y0 = np.zeros(self.ny)
         self.j0 = self._moments(y0)[0]
         torque0 = self._torque(y0)[0]
         self.peak0 = float(np.max(np.abs(torque0)))
-        self.scaling = self._preconditioner(y0)
+        self.scaling, self.z_bound = self._preconditioner(y0)
+        self.values_only = values_only
 
     def _preconditioner(self, y):
-        """S with y = S z so that the Gauss-Newton Hessian of J/J0 is about the identity
-        in z: SLSQP then needs ~15 instead of ~170 iterations. Directions the objective
-        hardly sees are floored so they stay usable by the constraints."""
+        """(S, box on z): y = S z makes the Gauss-Newton Hessian of J/J0 about the
+        identity in z, so SLSQP needs ~15 instead of ~170 iterations. Directions the
+        objective hardly sees are floored so they stay usable by the constraints."""
         _, _, dp, dq = self._pq(y)
         dp, dq = dp - dp.mean(axis=0), dq - dq.mean(axis=0)
         h = dp.T @ dp + self.m2 * (dp.T @ dq + dq.T @ dp) + self.m4 * dq.T @ dq
@@ -351,8 +355,7 @@ class _Problem:
         # steps finite where its quadratic model is poor. (A high-degree Bezier needs
         # alternating control points of ~50 max lifts.)
         reach = 200.0 * max(b.max_lift for b in self.blocks) / VARIABLE_SCALE
-        self.z_bound = reach * np.sqrt(lam)
-        return vec / np.sqrt(lam)
+        return vec / np.sqrt(lam), reach * np.sqrt(lam)
 
     # -- evaluation of all lobes at y, cached per y
     def _eval(self, y):
@@ -380,7 +383,7 @@ class _Problem:
     def _pq(self, y):
         """P and Q of T = P + omega^2 Q + bearing on the full grid, with Jacobians."""
         n = len(self.theta)
-        p, q = np.zeros(n), np.zeros(n)
+        p, q = self.p_fixed.copy(), self.q_fixed.copy()
         dp, dq = np.zeros((n, self.ny)), np.zeros((n, self.ny))
         for b, tp in zip(self.blocks, self._eval(y), strict=True):
             k = b.lobe.copies
@@ -590,6 +593,25 @@ class _Problem:
         return tuple(out)
 
 
+def _torque_off_events(blocks, theta) -> tuple[np.ndarray, np.ndarray]:
+    """P and Q where no valve event is (so no design variable acts): on the lash ramps
+    the follower moves while the valve stays seated. Taken from the analysis; zero
+    without ramps. Off the event the contact force is ``omega^2 b`` (no spring), so the
+    analysis' clipped friction ``mu max(Fc, 0)`` is ``omega^2 mu max(b, 0)``."""
+    p, q = np.zeros(len(theta)), np.zeros(len(theta))
+    for b in blocks:
+        r = b.lobe.respond(theta)
+        off = np.ones(len(theta), dtype=bool)
+        off[b.idx] = False
+        k, mu = b.lobe.copies, b.lobe.follower.friction_coefficient
+        p[off] += k * r.spring_torque[off]
+        q[off] += k * (
+            0.5 * r.inertia_slope[off]
+            + mu * np.maximum(r.force_inertial[off], 0.0) * r.friction_arm[off]
+        )
+    return p, q
+
+
 def _contact_width(lobe: Lobe) -> float:
     f = lobe.follower
     return f.roller_width if isinstance(f, RollerRocker) else f.lobe_width
@@ -640,28 +662,23 @@ def _slsqp(problem: _Problem, x0, maxiter=300):
     # An iterate outside the rocker's reach gives NaN terms; SLSQP then stops and the
     # caller treats that start as failed (no warning needed).
     with np.errstate(invalid="ignore"):
-        res = _minimize_scaled(sc, z0, cons, bounds, maxiter)
+        res = minimize(
+            sc.objective,
+            z0,
+            jac=True,
+            method="SLSQP",
+            constraints=cons,
+            bounds=bounds,
+            options={"maxiter": maxiter, "ftol": 1e-10},
+        )
     return sc.to_x(res.x), int(res.nit), str(res.message)
-
-
-def _minimize_scaled(sc, z0, cons, bounds, maxiter):
-    return minimize(
-        sc.objective,
-        z0,
-        jac=True,
-        method="SLSQP",
-        constraints=cons,
-        bounds=bounds,
-        options={"maxiter": maxiter, "ftol": 1e-10},
-    )
 
 
 def _global_search(problem: _Problem, seed: int):
     """Differential evolution on a penalty function (on a coarser grid, same variables:
     the null space does not depend on the grid), then polished by SLSQP."""
     bound = 3.0 * max(b.max_lift for b in problem.blocks) / VARIABLE_SCALE
-    coarse = _Problem(problem.cam, replace(problem.settings, n_points=240))
-    coarse.values_only = True
+    coarse = _Problem(problem.cam, replace(problem.settings, n_points=240), values_only=True)
 
     def penalised(y):
         x = coarse.start_x(y)
@@ -749,7 +766,7 @@ def optimize_camshaft(
     if best is None:
         # No start ended feasible: the least-infeasible design from the least-violating
         # end point; if that is still infeasible, the global search is the last resort.
-        ends = [problem.start_x(y0)] + [r for r in tried]
+        ends = [problem.start_x(y0), *tried]
         x_least = _phase_one(problem, min(ends, key=lambda x: _max_violation(problem, x)))
         if _max_violation(problem, x_least) <= FEASIBLE:
             attempt(x_least, "least-infeasible point")
@@ -761,11 +778,13 @@ def optimize_camshaft(
                 attempt(x_least, "least-infeasible point after the global search")
     if best is None:
         raise ConfigError(_infeasible_message(problem, x_least))
+    # Never worse than a feasible start (SLSQP can end above where it began): the
+    # baseline and every start design are candidates too.
+    for y in [y0, *(y for _, y in origins)]:
+        x = problem.start_x(y)
+        if _max_violation(problem, x) <= FEASIBLE and problem.objective(x)[0] < best[0]:
+            best = (problem.objective(x)[0], x)
     x = best[1]
-    # Never worse than a feasible start: keep the start if no start improved on it.
-    x_start = problem.start_x(y0)
-    if _max_violation(problem, x_start) <= FEASIBLE and problem.objective(x_start)[0] < best[0]:
-        x = x_start
     y = x[: problem.ny]
     return CamshaftDesign(
         baseline=cam,
@@ -776,7 +795,6 @@ def optimize_camshaft(
         starts=tuple(results),
         used_global=used_global,
         max_violation=_max_violation(problem, x),
-        groups=_worst_by_group(problem, x),
     )
 
 
@@ -786,8 +804,6 @@ _SHOW = {"Pa": (1e-6, "MPa"), "m": (1e3, "mm"), "rad": (180.0 / np.pi, "deg"), "
 def _infeasible_message(problem: _Problem, x) -> str:
     """Which rules the least-infeasible design breaks and by how much (checked by the
     analysis, in engineering units), and the highest SL any lift of this degree meets."""
-    from camchain.valvetrain.analysis import analyse_camshaft
-
     s = problem.settings
     cam = problem.cam.with_lobes(problem.lobes_at(x[: problem.ny]))
     analysis = analyse_camshaft(
