@@ -91,6 +91,7 @@ fn bushing_on_rear(m: &Model, d: &mut Data, pa: [f64; 2], va: [f64; 2], b: usize
     let dy = pa[1] - d.rear[b][1];
     let r = (dx * dx + dy * dy).sqrt();
     if r < 1e-15 {
+        d.tension[b] = 0.0;
         return [0.0, 0.0];
     }
     let inv = 1.0 / r;
@@ -343,9 +344,10 @@ fn guide_contacts(m: &Model, d: &mut Data) {
         let mut normal_sum = 0.0;
         for shoe in &guide.shoes {
             let s = place(guide, shoe, ca, sa);
-            // Links whose centre is far from the shoe cannot touch it.
+            // Links whose centre is further than two pitches beyond the
+            // shoe ends from its middle cannot touch it.
             let mid = add(s.centre, scale(s.mid_dir, s.radius));
-            let reach = s.radius * (1.0 - s.cos_half * s.cos_half).sqrt() + 2.0 * m.pitch;
+            let reach = shoe.mid_to_end + 2.0 * m.pitch;
             let reach2 = reach * reach;
             // A shoe end can only meet the back of a link whose centre is this close.
             let near2 = (lb + b + law.max_depth).powi(2);

@@ -391,6 +391,8 @@ pub struct Shoe {
     pub radius: f64,
     pub mid_dir: [f64; 2],
     pub cos_half: f64,
+    /// Distance from the middle of the arc to its ends, 2 R sin(half / 2) [m].
+    pub mid_to_end: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -573,6 +575,7 @@ impl Model {
                     radius: s.radius,
                     mid_dir: [s.mid_angle.cos(), s.mid_angle.sin()],
                     cos_half: s.half_angle.cos(),
+                    mid_to_end: 2.0 * s.radius * (0.5 * s.half_angle).sin(),
                 });
             }
             guides.push(Guide {

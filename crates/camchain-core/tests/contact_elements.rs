@@ -184,3 +184,43 @@ fn regression_a_shoe_end_under_the_middle_of_a_plate_back_carries_it() {
         sim.data.y[0]
     );
 }
+
+#[test]
+fn regression_a_link_near_the_end_of_a_strongly_curved_shoe_is_seen() {
+    // Bug: links were tested against a shoe only within R sin(half angle) +
+    // 2 pitches of its middle, but the ends lie 2 R sin(half / 2) away, which
+    // is further for a curved shoe: links near its ends fell through.
+    // Shoe of radius 100 mm over +-1.4 rad; the link rests at 1.3 rad from
+    // its middle, 121 mm away (the old reach was 111 mm).
+    let g = 1000.0;
+    let (b, radius, theta) = (2e-3, 0.1, 1.3f64);
+    // Travel sense +1: with the link at angle theta its inward normal points
+    // radially out of the shoe centre at angle pi/2 + theta, so its back faces
+    // the shoe; gravity pulls it onto the shoe.
+    let u = [(PI / 2.0 + theta).cos(), (PI / 2.0 + theta).sin()];
+    let rc = radius + b;
+    let mut s = one_link(
+        silent(),
+        rc * u[0],
+        rc * u[1],
+        theta,
+        [-g * u[0], -g * u[1]],
+    );
+    s["guides"] = json!([{
+        "name": "shoe",
+        "shoes": [{"centre": [0.0, 0.0], "radius": radius, "mid_angle": PI / 2.0,
+                   "half_angle": 1.4}],
+    }]);
+    s["initial"]["guide_angle"] = json!([0.0]);
+    let model = Model::from_json(&s.to_string()).unwrap();
+    let mut sim = Simulation::new(model, None, None);
+    let r = sim.relax(5e3, 400_000, 1e-7);
+    assert!(r.converged, "{r:?}");
+    sim.run(1);
+    let w = M * g;
+    assert!(
+        (sim.data.g_normal_force[0] - w).abs() < 1e-3 * w,
+        "{} vs {w}",
+        sim.data.g_normal_force[0]
+    );
+}
