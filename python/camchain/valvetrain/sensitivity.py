@@ -10,8 +10,10 @@ They come from the complex step ``dq/dx = Im q(x + i h) / h``, exact to rounding
 below are written with analytic functions only (no abs, hypot or clip).
 
 The formulas restate those of ``rocker.py`` and ``bucket.py`` in a form that is
-smooth where the design rules are evaluated; ``tests/test_optimize.py`` pins them
-against ``respond`` of both followers.
+smooth where the design rules are evaluated (``respond`` uses hypot, abs, clip and
+raises on an out-of-reach rocker, so it cannot be complex-stepped; the geometry and
+the planar helpers are shared); ``tests/test_optimize.py`` pins them against
+``respond`` of both followers.
 """
 
 from __future__ import annotations
@@ -21,9 +23,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from camchain.valvetrain.bucket import BucketTappet
-from camchain.valvetrain.rocker import RollerRocker
+from camchain.valvetrain.rocker import RollerRocker, _cross, _perp, _rotate
 
-# Complex-step size relative to the typical magnitude of each sample (m, m/rad, m/rad^2).
+# Complex step (absolute; s, s', s'' are of order 1e-3 to 1e-2 in SI, so it is far
+# below any rounding of them and still far above underflow).
 _STEP = 1e-30
 
 
@@ -48,34 +51,18 @@ class PointTerms:
     face_excursion: np.ndarray | None  # flat follower: contact offset on the face, m
 
 
-def _perp(v):
-    return np.stack([-v[1], v[0]])
-
-
-def _cross(a, b):
-    return a[0] * b[1] - a[1] * b[0]
-
-
-def _rotate(v, angle):
-    ca, sa = np.cos(angle), np.sin(angle)
-    return np.stack([ca * v[0] - sa * v[1], sa * v[0] + ca * v[1]])
-
-
 def _rocker_terms(f: RollerRocker, rotation, mass, rate, x0, s, s1, s2, ramp) -> PointTerms:
     # The rocker follows lift + lash ramp; the valve (mass, spring) the lift only.
     sf, sf1, sf2 = s + ramp[0], s1 + ramp[1], s2 + ramp[2]
-    a0 = f.tip_centre - f.pivot
-    length = float(np.sqrt(a0 @ a0))
-    d0 = np.arctan2(a0[1], a0[0]) - np.arctan2(f.valve_axis[1], f.valve_axis[0])
-    d0 = float(np.mod(d0 + np.pi, 2.0 * np.pi) - np.pi)
+    length, d0 = f.tip_geometry
+    # f.rocker_angle without its reach check: an iterate out of reach gives NaN here
     phi = np.sign(d0) * np.arccos(sf / length + np.cos(d0)) - d0
     ds_dphi = -length * np.sin(d0 + phi)
     d2s_dphi2 = -length * np.cos(d0 + phi)
     phi1 = sf1 / ds_dphi
     phi2 = (sf2 - d2s_dphi2 * phi1**2) / ds_dphi
 
-    r0 = (f.roller_centre - f.pivot)[:, None]
-    c_rel = _rotate(r0, phi)
+    c_rel = _rotate(f.roller_centre - f.pivot, phi)
     c = f.pivot[:, None] + c_rel
     dc_dphi = _perp(c_rel)
     w = dc_dphi * phi1
@@ -154,11 +141,14 @@ def map_terms(terms: PointTerms, fn) -> PointTerms:
 
 
 def terms_with_partials(lobe, s, s1, s2, ramp=(0.0, 0.0, 0.0)) -> TermsWithPartials:
-    """Terms and their exact pointwise partials by the complex step."""
+    """Terms and their exact pointwise partials by the complex step: the three steps
+    (in s, s' and s'') go through one evaluation, the samples repeated three times."""
     value = map_terms(point_terms(lobe, s, s1, s2, ramp), np.real)
-    partials = []
+    n = len(s)
+    stepped = [np.tile(np.asarray(x, dtype=complex), 3) for x in (s, s1, s2)]
     for k in range(3):
-        args = [np.asarray(x, dtype=complex) for x in (s, s1, s2)]
-        args[k] = args[k] + 1j * _STEP
-        partials.append(map_terms(point_terms(lobe, *args, ramp), lambda q: np.imag(q) / _STEP))
+        stepped[k][k * n : (k + 1) * n] += 1j * _STEP
+    ramp3 = tuple(np.tile(r, 3) if np.ndim(r) else r for r in ramp)
+    imag = map_terms(point_terms(lobe, *stepped, ramp3), lambda q: np.imag(q) / _STEP)
+    partials = [map_terms(imag, lambda q, k=k: q[k * n : (k + 1) * n]) for k in range(3)]
     return TermsWithPartials(value, *partials)
