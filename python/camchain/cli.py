@@ -73,17 +73,20 @@ def _cmd_optimize(args) -> int:
     )
 
     engine = load_config(args.config)
+    limits = parse_rpm_list(args.limit_rpm, "--limit-rpm")
+    speed_range = None if args.range is None else parse_range(args.range)
+    precision_points = parse_lift_at(engine, args.lift_at)
     runs = []
-    for limit in parse_rpm_list(args.limit_rpm, "--limit-rpm"):
+    for limit in limits:
         settings = design_settings(
             engine,
             design_rpm=args.design_rpm,
             limit_rpm=limit,
-            speed_range_rpm=None if args.range is None else parse_range(args.range),
+            speed_range_rpm=speed_range,
             objective=args.objective,
             degree=args.degree,
             check_timing_tol_deg=args.check_timing_tol,
-            precision_points=parse_lift_at(engine, args.lift_at),
+            precision_points=precision_points,
         )
         print(f"optimising '{engine.name}' for SL {limit:.0f} rpm", file=sys.stderr)
         runs.append(run_design(engine, settings, bound=args.bound))

@@ -22,10 +22,15 @@ def _finite(x):
     return None if x is None or not np.isfinite(x) else float(x)
 
 
-def _check_text(c) -> str:
-    value, limit, unit = check_display(c)
+def _display(c) -> tuple[float, float | None, str]:
+    """Value, limit and unit of a check for people (a ratio shows no unit)."""
     if c.unit == "ratio":
-        value, limit, unit = c.value, c.limit, ""
+        return c.value, c.limit, ""
+    return check_display(c)
+
+
+def _check_text(c) -> str:
+    value, limit, unit = _display(c)
     rel = {"min": ">=", "max": "<=", "equal": "=="}.get(c.kind, "  ")
     lim = "" if limit is None else f"{rel} {limit:.6g}"
     status = "ok  " if c.holds else "FAIL"
@@ -107,9 +112,7 @@ def _metrics(a: CamshaftAnalysis) -> dict:
 def _constraints(o, prefix: str) -> dict:
     out = {}
     for c in o.checks:
-        value, limit, unit = check_display(c)
-        if c.unit == "ratio":
-            value, limit, unit = c.value, c.limit, ""
+        value, limit, unit = _display(c)
         out[f"{prefix}{c.lobe}.{c.name}"] = {
             "value": _finite(value),
             "limit": _finite(limit),
@@ -214,16 +217,16 @@ def toml_names(runs: list[DesignRun]) -> list[str]:
     return ["optimized.toml"] + [f"optimized_sl{r.settings.limit_rpm:.0f}.toml" for r in runs[1:]]
 
 
-def _profiles(run: DesignRun, o):
-    """Baseline and optimised profiles on a fine grid, via the analysis (mm)."""
+def _profiles(run: DesignRun, o) -> tuple[CamshaftAnalysis, CamshaftAnalysis]:
+    """Baseline and optimised camshaft analysed on the fine grid of the written profiles."""
     rpm = [run.settings.design_rpm]
     base = analyse_camshaft(o.baseline.camshaft, rpm, PROFILE_POINTS)
     opt = analyse_camshaft(o.optimized.camshaft, rpm, PROFILE_POINTS)
     return base, opt
 
 
-def write_profile_csv(run: DesignRun, o, path: Path) -> Path:
-    base, opt = _profiles(run, o)
+def write_profile_csv(o, profiles, path: Path) -> Path:
+    base, opt = profiles
     deg = np.rad2deg(base.tables.theta)
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
@@ -250,11 +253,11 @@ def write_profile_csv(run: DesignRun, o, path: Path) -> Path:
     return path
 
 
-def write_profile_dxf(run: DesignRun, o, path: Path) -> Path:
+def write_profile_dxf(o, profiles, path: Path) -> Path:
     """Cam profiles as closed polylines in mm, cam frame, one layer per lobe and design."""
     import ezdxf
 
-    base, opt = _profiles(run, o)
+    base, opt = profiles
     doc = ezdxf.new("R2010")
     doc.units = ezdxf.units.MM
     msp = doc.modelspace()
@@ -294,12 +297,12 @@ def write_table_csv(runs: list[DesignRun], path: Path) -> Path:
     return path
 
 
-def overlay_plot(run: DesignRun, o, path: Path) -> Path:
+def overlay_plot(run: DesignRun, o, profiles, path: Path) -> Path:
     """Lift, velocity, acceleration of baseline and optimum, and the profiles (fig. 9)."""
     from camchain.report.plots import _pyplot, save
 
     plt = _pyplot()
-    base, opt = _profiles(run, o)
+    base, opt = profiles
     deg = np.rad2deg(base.tables.theta)
     per_deg = np.pi / 180.0
     fig = plt.figure(figsize=(12, 7))
@@ -400,9 +403,10 @@ def write_outputs(runs: list[DesignRun], folder: Path) -> list[Path]:
         written.append(path)
         tag = "" if run is runs[0] else f"_sl{run.settings.limit_rpm:.0f}"
         for o in run.camshafts:
-            written.append(write_profile_csv(run, o, folder / f"{o.name}_profiles{tag}.csv"))
-            written.append(write_profile_dxf(run, o, folder / f"{o.name}_profiles{tag}.dxf"))
-            written.append(overlay_plot(run, o, folder / f"{o.name}_overlay{tag}.png"))
+            profiles = _profiles(run, o)
+            written.append(write_profile_csv(o, profiles, folder / f"{o.name}_profiles{tag}.csv"))
+            written.append(write_profile_dxf(o, profiles, folder / f"{o.name}_profiles{tag}.dxf"))
+            written.append(overlay_plot(run, o, profiles, folder / f"{o.name}_overlay{tag}.png"))
     written.append(write_table_csv(runs, folder / "torque_table.csv"))
     written += speed_plots(runs, folder)
     summary = folder / "summary.txt"

@@ -190,7 +190,8 @@ def timing_rule_text(tol: float | None) -> str:
 
 
 def _crank_deg(theta_cam: float, ratio: float) -> float:
-    return float(np.rad2deg(np.mod(theta_cam * ratio, 2.0 * TWO_PI)))
+    """Cam angle as crank deg within one cycle (``ratio`` crank turns)."""
+    return float(np.rad2deg(np.mod(theta_cam * ratio, TWO_PI * ratio)))
 
 
 def _dense(lift) -> tuple[np.ndarray, np.ndarray]:
@@ -387,10 +388,10 @@ def parse_lift_at(engine: Engine, items: list[str] | None) -> tuple[PrecisionPoi
     for item in items or []:
         parts = item.split(":")
         try:
-            lobe, angle, lift = parts[0], float(parts[1]), float(parts[2])
             if len(parts) != 3:
                 raise ValueError
-        except (ValueError, IndexError):
+            lobe, angle, lift = parts[0], float(parts[1]), float(parts[2])
+        except ValueError:
             raise ConfigError(
                 f"--lift-at {item!r}: expected LOBE:CRANK_DEG:LIFT_MM, e.g. inlet:400:2.5"
             ) from None
