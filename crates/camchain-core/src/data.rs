@@ -71,8 +71,6 @@ pub struct Data {
     pub pl_a: Vec<f64>,
     /// Force of the plunger on the guide pad [N].
     pub pl_force: Vec<f64>,
-    /// High-pressure chamber pressure: the state of the hydraulic law (unused by springs).
-    pub pl_pressure: Vec<f64>,
 
     /// Largest bushing stretch beyond clearance in the last evaluation, and where.
     pub max_stretch: f64,
@@ -129,7 +127,6 @@ impl Data {
             pl_v: z(nt),
             pl_a: z(nt),
             pl_force: z(nt),
-            pl_pressure: z(nt),
             max_stretch: 0.0,
             max_stretch_joint: 0,
             max_depth: 0.0,

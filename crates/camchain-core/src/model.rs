@@ -44,6 +44,13 @@ fn non_negative(name: &str, v: f64) -> Result<(), ModelError> {
     }
 }
 
+/// `v` scaled to unit length; `name` is reported if it has none.
+fn unit(name: &str, v: [f64; 2]) -> Result<[f64; 2], ModelError> {
+    let length = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    positive(&format!("{name} length"), length)?;
+    Ok([v[0] / length, v[1] / length])
+}
+
 // ---------------------------------------------------------------- spec ----
 
 /// Radial bushing between neighbouring links (the pin joint with clearance).
@@ -244,8 +251,8 @@ pub struct PlungerSpringSpec {
     pub x_ref: f64,
 }
 
-/// The force law of a tensioner. The hydraulic chamber model is a later addition
-/// here (it adds a pressure state, already kept in `Data::plunger_pressure`).
+/// The force law of a tensioner. The hydraulic chamber model (DESIGN.md 4.2)
+/// is a later law of this enum; it will add a pressure state to `Data`.
 #[derive(Deserialize, Clone, Debug)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum TensionerLawSpec {
@@ -406,18 +413,6 @@ pub struct Guide {
     pub shoes: Vec<Shoe>,
 }
 
-#[derive(Clone, Debug)]
-pub struct Tensioner {
-    pub name: String,
-    pub guide: usize,
-    pub pad: [f64; 2],
-    pub tip_origin: [f64; 2],
-    pub axis: [f64; 2],
-    pub mass: f64,
-    pub stroke: f64,
-    pub law: TensionerLawSpec,
-}
-
 /// The frozen model. Link parameters are shared by all links (one chain type).
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -436,7 +431,8 @@ pub struct Model {
     pub sense: f64,
     pub sprockets: Vec<Sprocket>,
     pub guides: Vec<Guide>,
-    pub tensioners: Vec<Tensioner>,
+    /// As given, with the axis made a unit vector.
+    pub tensioners: Vec<TensionerSpec>,
     pub gravity: [f64; 2],
     pub tooth_contact: ContactLaw,
     pub guide_contact: ContactLaw,
@@ -605,17 +601,9 @@ impl Model {
             }
             positive(&format!("tensioners[{i}].mass"), t.mass)?;
             positive(&format!("tensioners[{i}].stroke"), t.stroke)?;
-            let norm = (t.axis[0].powi(2) + t.axis[1].powi(2)).sqrt();
-            positive(&format!("tensioners[{i}].axis length"), norm)?;
-            tensioners.push(Tensioner {
-                name: t.name.clone(),
-                guide: t.guide,
-                pad: t.pad,
-                tip_origin: t.tip_origin,
-                axis: [t.axis[0] / norm, t.axis[1] / norm],
-                mass: t.mass,
-                stroke: t.stroke,
-                law: t.law.clone(),
+            tensioners.push(TensionerSpec {
+                axis: unit(&format!("tensioners[{i}].axis"), t.axis)?,
+                ..t.clone()
             });
         }
         if init.plunger_x.len() != tensioners.len() {
@@ -658,10 +646,6 @@ impl Model {
     /// point of the link an element acts on (sets the stable step).
     pub fn link_pin_mass(&self) -> f64 {
         1.0 / (1.0 / self.link_mass + self.half_pitch * self.half_pitch / self.link_inertia)
-    }
-
-    pub fn n_joints(&self) -> usize {
-        self.n_links
     }
 }
 
@@ -730,15 +714,17 @@ fn compile_sprocket(
     let tooth_sin = (0..s.teeth).map(|k| (k as f64 * step).sin()).collect();
     let r_min = (pitch_radius - 2.0 * s.root_depth).max(0.0);
     let r_max = pitch_radius + 0.5 * pitch;
-    if let Some(sl) = &s.slider {
-        positive(&format!("sprockets[{i}].slider.mass"), sl.mass)?;
-        non_negative(&format!("sprockets[{i}].slider.stiffness"), sl.stiffness)?;
-    }
-    let slider = s.slider.clone().map(|mut sl| {
-        let n = (sl.axis[0].powi(2) + sl.axis[1].powi(2)).sqrt();
-        sl.axis = [sl.axis[0] / n, sl.axis[1] / n];
-        sl
-    });
+    let slider = match &s.slider {
+        Some(sl) => {
+            positive(&format!("sprockets[{i}].slider.mass"), sl.mass)?;
+            non_negative(&format!("sprockets[{i}].slider.stiffness"), sl.stiffness)?;
+            Some(SliderSpec {
+                axis: unit(&format!("sprockets[{i}].slider.axis"), sl.axis)?,
+                ..sl.clone()
+            })
+        }
+        None => None,
+    };
     Ok(Sprocket {
         name: s.name.clone(),
         teeth: s.teeth,

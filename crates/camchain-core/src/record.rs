@@ -3,7 +3,6 @@
 //! against the contact and bushing chatter far above any sampled frequency.
 
 use crate::data::Data;
-use crate::model::Model;
 
 #[derive(Clone, Debug, Default)]
 pub struct Recorder {
@@ -69,7 +68,7 @@ impl Recorder {
     }
 
     /// Call after every step.
-    pub fn after_step(&mut self, m: &Model, d: &Data) {
+    pub fn after_step(&mut self, d: &Data) {
         accumulate(&mut self.acc_tension, &d.tension);
         accumulate(&mut self.acc_sp_chain, &d.sp_chain_torque);
         accumulate(&mut self.acc_sp_load, &d.sp_load_torque);
@@ -107,6 +106,5 @@ impl Recorder {
         self.g_angle.extend_from_slice(&d.g_angle);
         self.pl_x.extend_from_slice(&d.pl_x);
         self.pl_v.extend_from_slice(&d.pl_v);
-        let _ = m;
     }
 }

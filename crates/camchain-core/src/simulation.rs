@@ -95,7 +95,7 @@ impl Simulation {
             if !ok {
                 return k;
             }
-            self.recorder.after_step(&self.model, &self.data);
+            self.recorder.after_step(&self.data);
         }
         n
     }

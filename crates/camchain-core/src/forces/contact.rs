@@ -59,20 +59,17 @@ fn pow(x: f64, e: f64) -> f64 {
     }
 }
 
-fn is_pos(v: f64) -> bool {
-    v.is_finite() && v > 0.0
-}
-
-fn is_nonneg(v: f64) -> bool {
-    v.is_finite() && v >= 0.0
-}
-
 impl ContactLaw {
     pub fn validate(&self, name: &str) -> Result<(), ModelError> {
-        let bad = |what: &str, v: f64| {
-            Err(ModelError(format!(
-                "{name}.{what} = {v}: must be finite and > 0"
-            )))
+        let check = |what: &str, v: f64, zero_ok: bool| {
+            if v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0)) {
+                Ok(())
+            } else {
+                let rule = if zero_ok { ">= 0" } else { "> 0" };
+                Err(ModelError(format!(
+                    "{name}.{what} = {v}: must be finite and {rule}"
+                )))
+            }
         };
         match self.normal {
             NormalLaw::HuntCrossley {
@@ -80,36 +77,28 @@ impl ContactLaw {
                 exponent,
                 damping,
             } => {
-                if !is_pos(stiffness) {
-                    return bad("stiffness", stiffness);
-                }
-                if !is_pos(exponent) {
-                    return bad("exponent", exponent);
-                }
-                if !is_nonneg(damping) {
-                    return bad("damping", damping);
-                }
+                check("normal.stiffness", stiffness, false)?;
+                check("normal.exponent", exponent, false)?;
+                check("normal.damping", damping, true)?;
             }
             NormalLaw::RecurDyn {
-                stiffness, m1, m3, ..
+                stiffness,
+                m1,
+                damping,
+                m2,
+                m3,
             } => {
-                if !is_pos(stiffness) {
-                    return bad("stiffness", stiffness);
-                }
-                if !is_pos(m1) {
-                    return bad("m1", m1);
-                }
-                if !is_pos(m3) {
-                    return bad("m3", m3);
-                }
+                check("normal.stiffness", stiffness, false)?;
+                check("normal.m1", m1, false)?;
+                check("normal.damping", damping, true)?;
+                // m2 > 0: the damping term vanishes at zero rate (sign(0) is taken as 1).
+                check("normal.m2", m2, false)?;
+                check("normal.m3", m3, false)?;
             }
         }
-        if !is_nonneg(self.friction) || !is_pos(self.slip_velocity) || !is_pos(self.max_depth) {
-            return Err(ModelError(format!(
-                "{name}: friction >= 0, slip_velocity > 0 and max_depth > 0 required"
-            )));
-        }
-        Ok(())
+        check("friction", self.friction, true)?;
+        check("slip_velocity", self.slip_velocity, false)?;
+        check("max_depth", self.max_depth, false)
     }
 
     /// Normal force for penetration `depth` > 0 growing at `rate`; never negative.
@@ -170,12 +159,6 @@ impl ContactLaw {
         };
         k * e * REFERENCE_DEPTH.powf(e - 1.0)
     }
-
-    /// Hunt-Crossley damping factor for a coefficient of restitution `e` at
-    /// impact speed `v` (Hunt and Crossley 1975: chi = 3 (1 - e) / (2 v)).
-    pub fn hunt_crossley_damping(restitution: f64, impact_speed: f64) -> f64 {
-        1.5 * (1.0 - restitution) / impact_speed
-    }
 }
 
 #[cfg(test)]
@@ -201,6 +184,20 @@ mod tests {
         assert!((c.normal_force(1e-5, 0.0) - 1e3).abs() < 1e-9);
         assert!((c.energy(1e-5) - 0.5 * 1e8 * 1e-10).abs() < 1e-15);
         assert!((c.linear_stiffness() - 1e8).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_parameters_are_named_with_their_value_and_rule() {
+        let mut c = linear(1e8, 0.0);
+        c.slip_velocity = 0.0;
+        let e = c.validate("tooth_contact").unwrap_err().0;
+        assert_eq!(e, "tooth_contact.slip_velocity = 0: must be finite and > 0");
+        c = linear(1e8, -1.0);
+        let e = c.validate("guide_contact").unwrap_err().0;
+        assert_eq!(
+            e,
+            "guide_contact.normal.damping = -1: must be finite and >= 0"
+        );
     }
 
     #[test]
@@ -246,10 +243,5 @@ mod tests {
         assert!((f + 10.0).abs() < 1e-4);
         assert!(c.friction_force(100.0, -1.0) > 9.99);
         assert_eq!(c.friction_force(100.0, 0.0), 0.0);
-    }
-
-    #[test]
-    fn restitution_gives_hunt_crossley_factor() {
-        assert!((ContactLaw::hunt_crossley_damping(0.8, 1.0) - 0.3).abs() < 1e-12);
     }
 }

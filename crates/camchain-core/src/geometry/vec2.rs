@@ -37,11 +37,6 @@ pub fn rotate(a: [f64; 2], c: f64, s: f64) -> [f64; 2] {
     [c * a[0] - s * a[1], s * a[0] + c * a[1]]
 }
 
-#[inline(always)]
-pub fn norm(a: [f64; 2]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1]).sqrt()
-}
-
 /// atan2 to about 1e-5 rad (minimax polynomial on [0, 1] plus octant
 /// folding): enough to pick the nearest tooth, far cheaper than libm.
 #[inline(always)]
