@@ -18,6 +18,7 @@ from camchain.config.base import ConfigError
 from camchain.valvetrain.analysis import analyse_camshaft, analyse_engine, cam_grid
 from camchain.valvetrain.checks import hertz_stress
 from camchain.valvetrain.design import (
+    design_checks,
     design_settings,
     optimized_toml,
     parse_lift_at,
@@ -188,6 +189,7 @@ def test_sc400_headline_rms_at_least_25_percent_lower_with_every_rule_met(headli
         "pressure_angle",
         "max_lift",
         "max_lift_angle",
+        "event_ends",
         "lift_area",
         "lift_nonnegative",
         "check_lift_timing",
@@ -241,6 +243,25 @@ def test_output_folder_has_the_promised_files(headline):
     radius = np.hypot(xy[:, 0], xy[:, 1])
     assert radius.min() == pytest.approx(15.0, abs=1e-6)  # base circle, mm
     assert not list(folder.parent.glob(".sc400.partial-*"))
+
+
+def test_check_of_the_written_engine_sees_moved_event_ends(sc400):
+    """The loaded engine places each event by its angle of max lift, so that angle
+    always matches; a lift whose maximum moved inside the event shows as moved ends."""
+    cam = sc400.camshafts[0]
+    st = design_settings(sc400, design_rpm=7500, limit_rpm=8000)
+    moved = cam.with_lobes(
+        tuple(
+            replace(lobe, lift=replace(lobe.lift, start=lobe.lift.start + 0.01))
+            for lobe in cam.lobes
+        )
+    )
+    checks, _ = design_checks(cam, moved, moved, st)
+    ends = [c for c in checks if c.name == "event_ends"]
+    assert len(ends) == 2 and not any(c.holds for c in ends)
+    assert all(c.value == pytest.approx(0.01, abs=1e-12) for c in ends)
+    same, _ = design_checks(cam, cam, cam, st)
+    assert all(c.holds for c in same)
 
 
 def test_timing_held_within_2_crank_deg(sc400):

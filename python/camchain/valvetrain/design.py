@@ -228,6 +228,22 @@ def design_checks(
                 "equal",
             )
         )
+        # The file places the event by its angle of max lift, so the check above holds
+        # by construction; a maximum that moved inside the event moves the event ends.
+        d_start = float(np.mod(lobe.lift.start - base.lift.start + np.pi, TWO_PI) - np.pi)
+        d_end = d_start + lobe.lift.duration - base.lift.duration
+        checks.append(
+            Check(
+                "event_ends",
+                name,
+                max(abs(d_start), abs(d_end)),
+                0.0,
+                "rad",
+                max(abs(d_start), abs(d_end)) <= ANGLE_TOL,
+                None,
+                "max",
+            )
+        )
         theta, s = _dense(lobe.lift)
         _, s_base = _dense(base.lift)
         area = np.trapezoid(s) / np.trapezoid(s_base) * lobe.lift.duration / base.lift.duration
