@@ -92,7 +92,7 @@ class DesignSettings:
 
 @dataclass(frozen=True)
 class StartResult:
-    objective: float  # objective / its value at the start design
+    objective: float  # as minimised: (RMS / RMS at the start)^2, peak / peak at the start, mix
     max_violation: float  # scaled, >= 0
     iterations: int
     message: str
@@ -479,14 +479,9 @@ class _Problem:
                     put((fa + self.w_limit2 * fb) / f_ref),
                 )
             )
-            shrink = (1.0 - s.margin) ** 2
-            c_h = (
-                cam.allowable_hertz**2
-                * shrink
-                * np.pi
-                * _contact_width(b.lobe)
-                / (b.lobe.contact_modulus)
-            )
+            # p_max <= p_allow  <=>  Fc <= c_h R, from p^2 = Fc E* / (pi w R)
+            p_allow = cam.allowable_hertz * (1.0 - s.margin)
+            c_h = p_allow**2 * np.pi * _contact_width(b.lobe) / b.lobe.contact_modulus
             jr = self._jac(tp, "hertz_radius", b)
             for w2 in (self.w_idle2, self.w_limit2):
                 fc = v.force_static + w2 * v.force_inertial
