@@ -77,6 +77,34 @@ def test_fixed_centre_drive_with_wrong_length_names_both_lengths():
         compile_drive(load_drive(data))
 
 
+def test_a_chain_that_cannot_wrap_says_how_far_off_it_is_and_what_would_fit():
+    data = _tw550_data()
+    data["chain"]["links"] = 120
+    with pytest.raises(ConfigError, match=r"76\.3 mm too short \(about 132 links would fit\)"):
+        compile_drive(load_drive(data))
+    cfg = two_sprocket_drive(links=40)
+    data = cfg.model_dump(mode="json")
+    data["chain"]["links"] = 44
+    with pytest.raises(ConfigError, match=r"25\.5 mm too long \(about 40 links would fit\)"):
+        compile_drive(load_drive(data))
+
+
+def test_too_few_teeth_for_the_flank_angle_says_how_many_are_needed():
+    data = _tw550_data()
+    data["chain"]["flank_angle"] = "10 deg"
+    data["sprockets"][0]["teeth"] = 12
+    with pytest.raises(ConfigError, match=r"teeth = 12 too few .* teeth >= 26"):
+        load_drive(data)
+
+
+def test_flank_angle_range_in_the_message_is_the_one_checked():
+    # Checked: 0.1 < flank_angle < 1.4 rad; the message said 6..80 deg.
+    data = _tw550_data()
+    data["chain"]["flank_angle"] = "5.7 deg"
+    with pytest.raises(ConfigError, match=r"flank_angle = 5.7 deg: allowed 5.7 < angle < 80.2"):
+        load_drive(data)
+
+
 def test_missing_cam_load_is_named():
     cfg = two_sprocket_drive()
     data = cfg.model_dump(mode="json")

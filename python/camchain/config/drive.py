@@ -94,7 +94,8 @@ class ChainConfig(StrictModel):
             raise ValueError("chain.roller_diameter is required for kind = 'roller'")
         if self.kind == "silent" and not 0.1 < self.flank_angle < 1.4:
             raise ValueError(
-                f"chain.flank_angle = {math.degrees(self.flank_angle):g} deg: allowed 6..80 deg"
+                f"chain.flank_angle = {math.degrees(self.flank_angle):g} deg: allowed "
+                f"{math.degrees(0.1):.1f} < angle < {math.degrees(1.4):.1f} deg"
             )
         return self
 
@@ -263,6 +264,18 @@ class TensionerConfig(StrictModel):
     damping: Damping = 0.0
     springs: list[PlungerSpring] = []
 
+    @property
+    def axis(self) -> tuple[float, float]:
+        """Unit vector along which the plunger extends."""
+        return (math.cos(self.axis_angle), math.sin(self.axis_angle))
+
+    @property
+    def tip_origin(self) -> tuple[float, float]:
+        """Where the plunger tip is at zero extension [m]: the pad as drawn,
+        moved back along the axis by the installed extension."""
+        (ax, ay), x = self.axis, self.installed_extension
+        return (self.pad[0] - x * ax, self.pad[1] - x * ay)
+
     @model_validator(mode="after")
     def _check(self) -> TensionerConfig:
         _positive(f"tensioner '{self.name}'.mass", self.mass, " kg")
@@ -287,9 +300,9 @@ class ContactConfig(StrictModel):
     restitution: float = Field(0.8, ge=0, le=1)
     impact_speed: Velocity = 1.0
     #: RecurDyn law only.
-    damping: float = 0.0
-    m2: float = 1.0
-    m3: float = 1.0
+    damping: float = Field(0.0, ge=0)
+    m2: float = Field(1.0, gt=0)
+    m3: float = Field(1.0, gt=0)
     friction: float = Field(0.1, ge=0)
     slip_velocity: Velocity = 1e-3
     max_depth: Length = 0.5e-3
@@ -347,8 +360,11 @@ class DriveConfig(StrictModel):
                 half = self.chain.flank_angle - math.pi / s.teeth
                 if half < 0.05:
                     raise ValueError(
-                        f"sprocket '{s.name}': {s.teeth} teeth too few for the "
-                        f"{math.degrees(self.chain.flank_angle):g} deg flank angle"
+                        f"sprocket '{s.name}': teeth = {s.teeth} too few for the "
+                        f"{math.degrees(self.chain.flank_angle):g} deg flank angle (the tooth "
+                        f"half-angle flank_angle - 180/teeth must be at least "
+                        f"{math.degrees(0.05):.1f} deg: teeth >= "
+                        f"{math.ceil(math.pi / (self.chain.flank_angle - 0.05))})"
                     )
         return self
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from camchain.config.base import ConfigError
 from camchain.config.drive import ContactConfig, DriveConfig
-from camchain.drive.layout import Wrap, assemble, guide_arc, interior_point
+from camchain.drive.layout import Wrap, assemble, guide_arc, interior_point, pitch_radius
 
 #: Points of the uniform periodic grid the load tables are resampled to.
 TABLE_POINTS = 3600
@@ -181,7 +181,8 @@ def compile_drive(
                     "torque": resample_periodic(np.radians(s.load.angle_deg), s.load.torque_nm),
                     "phase": phase,
                 }
-            elif s.load is not None and s.load.kind == "valve_train":
+            friction, viscous = s.friction_torque, s.viscous_torque
+            if s.load is not None and s.load.kind == "valve_train":
                 if s.load.camshaft not in loads:
                     raise ConfigError(
                         f"sprocket '{s.name}': load camshaft '{s.load.camshaft}' not given "
@@ -195,10 +196,7 @@ def compile_drive(
                     "dv_dtheta": resample_periodic(c.cam_angle_rad, c.dV_dtheta),
                     "phase": phase,
                 }
-            friction, viscous = s.friction_torque, s.viscous_torque
-            if s.load is not None and s.load.kind == "valve_train":
                 # The camshaft's own bearing friction travels with its tables.
-                c = loads[s.load.camshaft]
                 friction += float(getattr(c, "bearing_friction", 0.0))
                 viscous += float(getattr(c, "bearing_viscous", 0.0))
             motion = {
@@ -256,17 +254,13 @@ def compile_drive(
     for t in cfg.tensioners:
         gi = next(i for i, g in enumerate(cfg.guides) if g.name == t.guide)
         g = cfg.guides[gi]
-        ax = (math.cos(t.axis_angle), math.sin(t.axis_angle))
         tensioners.append(
             {
                 "name": t.name,
                 "guide": gi,
                 "pad": [t.pad[0] - g.pivot[0], t.pad[1] - g.pivot[1]],
-                "tip_origin": [
-                    t.pad[0] - t.installed_extension * ax[0],
-                    t.pad[1] - t.installed_extension * ax[1],
-                ],
-                "axis": list(ax),
+                "tip_origin": list(t.tip_origin),
+                "axis": list(t.axis),
                 "mass": t.mass,
                 "stroke": t.stroke,
                 "law": {
@@ -319,6 +313,6 @@ def compile_drive(
         guide_names=[g.name for g in cfg.guides],
         tensioner_names=[t.name for t in cfg.tensioners],
         driver_index=driver_index,
-        pitch_radius=[cfg.chain.pitch / (2 * math.sin(math.pi / s.teeth)) for s in cfg.sprockets],
+        pitch_radius=[pitch_radius(cfg.chain.pitch, s.teeth) for s in cfg.sprockets],
         notes=notes,
     )

@@ -287,6 +287,17 @@ def tensioned_guide(cfg: DriveConfig) -> GuideConfig | None:
     return next(g for g in cfg.guides if g.name == name)
 
 
+def _misfit(cfg: DriveConfig, miss: float) -> str:
+    """How far off a chain overshooting its closed path by `miss` [m] is."""
+    chain = cfg.chain
+    pitch_eff = chain.pitch + chain.bushing.clearance
+    fits = round(chain.links - miss / pitch_eff)
+    return (
+        f"the chain is {abs(miss) * 1e3:.1f} mm too {'long' if miss > 0 else 'short'} "
+        f"(about {fits} links would fit)"
+    )
+
+
 def assemble(cfg: DriveConfig) -> Wrap:
     """Initial wrap: the tensioned guide is turned until the chain closes."""
     chain = cfg.chain
@@ -298,9 +309,10 @@ def assemble(cfg: DriveConfig) -> Wrap:
         if abs(miss) > 0.25 * chain.pitch:
             raise ConfigError(
                 f"drive: {chain.links} links of {chain.pitch * 1e3:g} mm "
-                f"({chain.links * pitch_eff * 1e3:.1f} mm) do not fit the path "
-                f"({poly.length * 1e3:.1f} mm) and there is no tensioner to take up "
-                f"{-miss * 1e3:.2f} mm"
+                f"({chain.links * pitch_eff * 1e3:.1f} mm with every joint opened by the "
+                f"clearance) do not fit the path ({poly.length * 1e3:.1f} mm): "
+                f"{_misfit(cfg, miss)}, and there is no tensioner to take up the difference "
+                f"(allowed: within a quarter pitch, {0.25 * chain.pitch * 1e3:.2f} mm)"
             )
     else:
         grid = np.linspace(-GUIDE_SWING, GUIDE_SWING, 21)
@@ -316,12 +328,16 @@ def assemble(cfg: DriveConfig) -> Wrap:
                 bracket = (grid[i], grid[i + 1], vals[i])
                 break
         if bracket is None:
-            best = min((v for v in vals if v == v), key=abs, default=math.nan)
+            found = [v for v in vals if not math.isnan(v)]
+            how = (
+                f"{_misfit(cfg, min(found, key=abs))} at best"
+                if found
+                else "no guide angle leaves a path round the sprockets"
+            )
             raise ConfigError(
                 f"drive: {chain.links} links of {chain.pitch * 1e3:g} mm cannot wrap the "
-                f"sprockets with guide '{guide.name}' turned within +-{GUIDE_SWING} rad: the "
-                f"chain is {best * 1e3:+.1f} mm too long (+) or short (-) at best; "
-                f"change the link count or the sprocket centres"
+                f"sprockets with guide '{guide.name}' turned within +-{GUIDE_SWING} rad: "
+                f"{how}; change the link count or the sprocket centres"
             )
         a, b, fa = bracket
         for _ in range(40):
@@ -361,13 +377,9 @@ def _place(cfg, poly: Polyline, touched, angles) -> Wrap:
     plunger_x = []
     for t in cfg.tensioners:
         g = next(g for g in cfg.guides if g.name == t.guide)
-        ax = (math.cos(t.axis_angle), math.sin(t.axis_angle))
+        (ax, ay), (ox, oy) = t.axis, t.tip_origin
         pad = rotate_about(t.pad, g.pivot, angles.get(g.name, 0.0))
-        origin = (
-            t.pad[0] - t.installed_extension * ax[0],
-            t.pad[1] - t.installed_extension * ax[1],
-        )
-        plunger_x.append((pad[0] - origin[0]) * ax[0] + (pad[1] - origin[1]) * ax[1])
+        plunger_x.append((pad[0] - ox) * ax + (pad[1] - oy) * ay)
     return Wrap(
         pins=pins,
         link_x=centres[:, 0],
