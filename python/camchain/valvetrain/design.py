@@ -337,21 +337,19 @@ def run_design(
     text = optimized_toml(engine, tuple(d.optimized for d in designs), settings)
     loaded = compile_engine(parse_config(text, "optimized.toml"), None, "optimized.toml")
     speeds = report_speeds(settings)
+
+    def analyse(cam: Camshaft) -> CamshaftAnalysis:
+        return analyse_camshaft(cam, speeds, n_check_points, settings.idle_rpm, settings.limit_rpm)
+
     outcomes = []
     for cam, design, cam_loaded in zip(engine.camshafts, designs, loaded.camshafts, strict=True):
-        base_a = analyse_camshaft(
-            cam, speeds, n_check_points, settings.idle_rpm, settings.limit_rpm
-        )
-        opt_a = analyse_camshaft(
-            cam_loaded, speeds, n_check_points, settings.idle_rpm, settings.limit_rpm
-        )
+        base_a = analyse(cam)
+        opt_a = analyse(cam_loaded)
         extra, timing = design_checks(cam, cam_loaded, design.optimized, settings)
         b_design = b_analysis = None
         if bound:
             b_design = bound_camshaft(cam, design, settings)
-            b_analysis = analyse_camshaft(
-                b_design.optimized, speeds, n_check_points, settings.idle_rpm, settings.limit_rpm
-            )
+            b_analysis = analyse(b_design.optimized)
         outcomes.append(
             CamshaftOutcome(
                 cam.name,

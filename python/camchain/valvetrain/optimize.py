@@ -616,10 +616,11 @@ def _max_violation(problem: _Problem, x) -> float:
     return float(max(0.0, -np.min(problem.constraints(x))))
 
 
-def _worst_by_group(problem: _Problem, x) -> dict[str, float]:
-    worst: dict[str, float] = {}
+def _worst_by_rule(problem: _Problem, x) -> dict[tuple[str, str], float]:
+    """(lobe, rule) -> smallest scaled g at x (< 0: broken)."""
+    worst: dict[tuple[str, str], float] = {}
     for rule, lobe, values, _ in problem.constraint_groups(x):
-        key = f"{lobe}.{rule}"
+        key = (lobe, rule)
         worst[key] = min(worst.get(key, np.inf), float(np.min(values)))
     return worst
 
@@ -814,10 +815,12 @@ def _infeasible_message(problem: _Problem, x) -> str:
                 f"{c.name} of lobe '{c.lobe}' {c.value * scale:.1f} {unit} {rel} "
                 f"{c.limit * scale:.1f} {unit} (off by {short:.1f} {unit})"
             )
-    worst = _worst_by_group(problem, x)
-    for key, value in sorted(worst.items(), key=lambda kv: kv[1]):
-        lobe, rule = key.split(".", 1)
-        if value < -FEASIBLE and rule not in {c.name for c in analysis.summary.checks}:
+    # Rules the analysis does not check, by the optimiser's numbers (the peak bound is
+    # an auxiliary of the peak objective, not a rule).
+    skip = {c.name for c in analysis.summary.checks} | {"peak_bound"}
+    worst = _worst_by_rule(problem, x)
+    for (lobe, rule), value in sorted(worst.items(), key=lambda kv: kv[1]):
+        if value < -FEASIBLE and rule not in skip:
             parts.append(f"{rule} of lobe '{lobe}' (off by {100 * -value:.3g} % of its limit)")
     if not parts:
         parts.append("no rule by more than the optimiser's tolerance")

@@ -96,7 +96,7 @@ def _bucket_terms(f: BucketTappet, rotation, mass, rate, x0, s, s1, s2, ramp) ->
     return PointTerms(
         spring_torque=rate * (x0 + s) * s1,
         inertial_torque=mass * s1 * s2 + f.mass * sf1 * sf2,
-        force_static=rate * (x0 + s) + 0.0 * s1,
+        force_static=rate * (x0 + s),
         force_inertial=mass * s2 + f.mass * sf2,
         friction_arm=f.base_circle_radius + sf,
         hertz_radius=rho,
