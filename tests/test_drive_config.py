@@ -155,6 +155,15 @@ def test_regression_pins_on_a_sprocket_sit_at_its_teeth():
         assert np.abs(frac - np.round(frac)).max() < 1e-3, s.name
 
 
+def test_regression_static_preload_does_not_turn_the_crank():
+    # Bug: the step that evaluates the relaxed state ran the crank at the
+    # configured speed, a 1e-3 rad turn at 6000 rpm under the seated chain
+    # that moved crank-side tensions by up to 2.8 N.
+    fast = static_preload(compile_drive(tw550_drive()))
+    slow = static_preload(compile_drive(tw550_drive(crank_speed="1000 rpm")))
+    np.testing.assert_array_equal(fast["tension"].values, slow["tension"].values)
+
+
 def _mirrored_tw550():
     """The tw550 drive mirrored about the y axis, turning counter-clockwise."""
     import tomllib

@@ -13,7 +13,7 @@ import xarray as xr
 
 from camchain._core import Simulation
 from camchain.drive.compile import DriveModel
-from camchain.drive.results import to_dataset
+from camchain.drive.results import _var, to_dataset
 
 #: Velocity damping of the pre-load relaxation [1/s] and its limits.
 RELAX_RATE = 500.0
@@ -50,15 +50,14 @@ def preload(sim: Simulation) -> tuple[int, float, bool]:
 def static_preload(model: DriveModel, dt: float | None = None) -> xr.Dataset:
     """Chain at rest under the tensioner and the static cam loads (thesis
     5.3.1): tension per joint, plunger position and force, guide forces."""
-    sim, _ = build(model, dt=dt)
+    # Crank at rest: the step that evaluates the relaxed state releases the
+    # drivers, and at running speed it would turn the crank under the chain.
+    sim, _ = build(model, rpm=0.0, dt=dt)
     steps, speed, converged = preload(sim)
-    sim.run(1)  # evaluate at the relaxed state, drivers still
+    sim.run(1)
     st = sim.state()
     joint = np.arange(model.n_links)
-
-    def var(dims, v, units, long_name):
-        return xr.Variable(dims, np.asarray(v), {"units": units, "long_name": long_name})
-
+    var = _var
     return xr.Dataset(
         {
             "tension": var(("joint",), st["tension"], "N", "static chain tension of joint j"),
