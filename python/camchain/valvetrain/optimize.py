@@ -12,8 +12,9 @@ add). Everything linear in the control points is linear in the variables:
 The nonlinear rules (float speed, Hertz stress, curvature radii, pressure angle, face
 excursion) are pointwise functions of (s, s', s'') and get exact Jacobians from
 ``sensitivity.py``. The objective uses ``T = P + omega^2 Q`` (spring + inertia, plus
-follower friction in the same form), so the RMS at one speed and the RMS averaged over
-a speed interval both come in closed form from the moments of P and Q.
+follower friction in the same form, plus the fixed torque on the lash ramps), so the
+RMS at one speed and the RMS averaged over a speed interval both come in closed form
+from the moments of P and Q.
 
 SLSQP runs from several deterministic starts; a differential-evolution search on a
 penalty function is the global fallback when no start ends feasible. If even the
@@ -78,7 +79,9 @@ class DesignSettings:
     area_tolerance: float = 0.0  # relative lift-area loss allowed per lobe
     precision_points: tuple[PrecisionPoint, ...] = ()
     mix_weight: float = 0.5  # weight of the RMS ratio in "mix" (the rest on peak)
-    n_points: int = 720  # cam grid of the optimiser (the check samples its own)
+    # Cam grid of the optimiser. The independent check runs the analysis on its own
+    # grid (by default also 720 points); the margin covers what lies between points.
+    n_points: int = 720
     n_starts: int = 4
     seed: int = 0
     margin: float = 2.0e-3  # relative margin on speed, stress and radius limits
@@ -697,30 +700,33 @@ def _global_search(problem: _Problem, seed: int):
 
 
 def _phase_one(problem: _Problem, x0):
-    """Least-infeasible design: minimise r subject to g(x) + r >= 0."""
+    """Least-infeasible design: minimise r subject to g(x) + r >= 0, in the
+    preconditioned variables (as the design solve)."""
+    sc = _Scaled(problem)
 
-    def obj(z):
-        grad = np.zeros_like(z)
+    def obj(w):
+        grad = np.zeros_like(w)
         grad[-1] = 1.0
-        return float(z[-1]), grad
+        return float(w[-1]), grad
 
-    def con(z):
-        return problem.constraints(z[:-1]) + z[-1]
+    def con(w):
+        return sc.constraints(w[:-1]) + w[-1]
 
-    def con_jac(z):
-        j = problem.constraints_jac(z[:-1])
+    def con_jac(w):
+        j = sc.constraints_jac(w[:-1])
         return np.hstack([j, np.ones((j.shape[0], 1))])
 
-    z0 = np.append(x0, _max_violation(problem, x0) + 1e-3)
-    res = minimize(
-        obj,
-        z0,
-        jac=True,
-        method="SLSQP",
-        constraints=[{"type": "ineq", "fun": con, "jac": con_jac}],
-        options={"maxiter": 300, "ftol": 1e-12},
-    )
-    return res.x[:-1]
+    w0 = np.append(sc.inverse @ x0, _max_violation(problem, x0) + 1e-3)
+    with np.errstate(invalid="ignore"):
+        res = minimize(
+            obj,
+            w0,
+            jac=True,
+            method="SLSQP",
+            constraints=[{"type": "ineq", "fun": con, "jac": con_jac}],
+            options={"maxiter": 300, "ftol": 1e-12},
+        )
+    return sc.to_x(res.x[:-1])
 
 
 def optimize_camshaft(
