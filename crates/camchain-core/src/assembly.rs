@@ -3,7 +3,7 @@
 //! field of a chain already running at the driver speed.
 
 use crate::data::{Data, Status};
-use crate::evaluate::evaluate;
+use crate::evaluate::kinematics;
 use crate::integrate::{prepare, step};
 use crate::model::{Model, SprocketMotion};
 
@@ -77,7 +77,7 @@ pub fn set_belt_velocity(m: &Model, d: &mut Data) {
         unreachable!()
     };
     let v = omega * m.sprockets[k0].pitch_radius;
-    evaluate(m, d);
+    kinematics(m, d);
     let tol = 0.25 * m.pitch;
     for i in 0..m.n_links {
         let mut on = None;

@@ -65,7 +65,8 @@ fn note_depth(d: &mut Data, depth: f64, kind: u8, body: usize, link: usize) {
     }
 }
 
-fn kinematics(m: &Model, d: &mut Data) {
+/// Pin positions and velocities from the link states; force sums reset to gravity.
+pub fn kinematics(m: &Model, d: &mut Data) {
     let hp = m.half_pitch;
     let (gx, gy) = (m.gravity[0] * m.link_mass, m.gravity[1] * m.link_mass);
     for i in 0..m.n_links {

@@ -100,8 +100,9 @@ impl Simulation {
         n
     }
 
-    /// Total energy: kinetic + bushing + gravity of the links + plunger springs [J].
-    /// Contact energy is left out (the energy test runs without contacts).
+    /// Total energy: kinetic + bushing (radial and rotational) + gravity of the
+    /// links + plunger springs [J]. Contact energy is left out (the energy
+    /// tests run without contacts).
     pub fn energy(&self) -> f64 {
         let m = &self.model;
         let d = &self.data;
@@ -118,6 +119,8 @@ impl Simulation {
             let (pa, pb) = (pin(a, 1.0), pin(b, -1.0));
             let r = ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2)).sqrt();
             e += crate::forces::bushing::energy(&m.bushing, r);
+            // Potential of the joint torque -k_r sin(relative angle).
+            e += m.bushing.rot_stiffness * (1.0 - (d.phi[b] - d.phi[a]).cos());
         }
         for i in 0..n {
             e -= m.link_mass * (m.gravity[0] * d.x[i] + m.gravity[1] * d.y[i]);

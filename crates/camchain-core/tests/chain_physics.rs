@@ -269,3 +269,27 @@ fn a_too_large_step_stops_with_a_diagnostic_and_keeps_the_state() {
     // A stopped run refuses to go on.
     assert_eq!(sim.run(10), 0);
 }
+
+#[test]
+fn regression_energy_counts_the_rotational_joint_springs() {
+    // Bug: Simulation::energy left out the potential k_r (1 - cos) of the
+    // rotational joint springs, so an undamped chain with them seemed to
+    // gain or lose energy as they swung.
+    let (kr, theta) = (0.05, 0.2f64);
+    let mut c = chain(2, 0.0, false);
+    c["bushing"]["rot_stiffness"] = json!(kr);
+    // Link 1 turned by theta about the pin it shares with link 0.
+    let x = vec![0.5 * P, P + 0.5 * P * theta.cos()];
+    let y = vec![0.0, 0.5 * P * theta.sin()];
+    let s = spec(c, x, y, vec![0.0, theta]);
+    let mut sim = Simulation::new(Model::from_json(&s.to_string()).unwrap(), None, None);
+    let e0 = sim.energy();
+    assert!((e0 - kr * (1.0 - theta.cos())).abs() < 1e-15, "{e0}");
+    // Released, the joint swings; the energy stays.
+    let mut worst: f64 = 0.0;
+    for _ in 0..200 {
+        sim.run(50);
+        worst = worst.max((sim.energy() - e0).abs());
+    }
+    assert!(worst < 1e-3 * e0, "{worst:.3e} J of {e0:.3e} J");
+}
