@@ -448,3 +448,16 @@ def test_json_carries_the_promised_fields(headline):
         assert {"value", "limit", "holds"} <= set(c)
     assert out["config_path"].endswith("optimized.toml")
     assert len(out["runs"]) == 1 and out["runs"][0]["limit_rpm"] == 8000.0
+
+
+def test_a_design_out_of_the_rockers_reach_is_not_feasible(sc400):
+    """Control points far beyond the tip arm's reach give NaN terms: infinitely
+    infeasible, never a candidate (max(0, -nan) is 0)."""
+    from camchain.valvetrain.optimize import _max_violation
+
+    st = design_settings(sc400, design_rpm=7500, limit_rpm=8000, n_points=240)
+    problem = _Problem(sc400.camshafts[0], st)
+    with np.errstate(invalid="ignore"):
+        x = problem.start_x(np.full(problem.ny, 1e4))
+        assert np.isnan(problem.constraints(x)).any()
+        assert _max_violation(problem, x) == np.inf

@@ -616,7 +616,12 @@ def _contact_width(lobe: Lobe) -> float:
 
 
 def _max_violation(problem: _Problem, x) -> float:
-    return float(max(0.0, -np.min(problem.constraints(x))))
+    """Largest scaled violation at x; infinite where a term is NaN (a follower out of
+    reach), which max(0, -nan) would have called feasible."""
+    g = problem.constraints(x)
+    if not np.all(np.isfinite(g)):
+        return math.inf
+    return float(max(0.0, -np.min(g)))
 
 
 def _worst_by_rule(problem: _Problem, x) -> dict[tuple[str, str], float]:
@@ -749,16 +754,25 @@ def optimize_camshaft(
         origins.append((f"random start {k + 1}", rng.normal(0.0, 0.3, problem.ny)))
     results, best, tried = [], None, []
 
-    def attempt(x0, origin, solve=_slsqp):
+    def keep_if_better(x):
         nonlocal best
+        if _max_violation(problem, x) <= FEASIBLE:
+            obj = problem.objective(x)[0]
+            if best is None or obj < best[0]:
+                best = (obj, x)
+
+    def attempt(x0, origin, solve=_slsqp):
+        # A feasible start point is a candidate too: never worse than where it began
+        # (SLSQP can end above its start, or infeasible from a feasible one).
+        if x0 is not None:
+            keep_if_better(x0)
         x, nit, message = solve(problem, x0)
         finite = bool(np.all(np.isfinite(x)))
         viol = _max_violation(problem, x) if finite else np.inf
         obj = problem.objective(x)[0] if finite else np.inf
         results.append(StartResult(obj, viol, nit, message, origin))
-        if viol <= FEASIBLE and (best is None or obj < best[0]):
-            best = (obj, x)
         if finite:
+            keep_if_better(x)
             tried.append(x)
         return x if finite else problem.start_x(y0)
 
@@ -780,12 +794,7 @@ def optimize_camshaft(
                 attempt(x_least, "least-infeasible point after the global search")
     if best is None:
         raise ConfigError(_infeasible_message(problem, x_least))
-    # Never worse than a feasible start (SLSQP can end above where it began): the
-    # baseline and every start design are candidates too.
-    for y in [y0, *(y for _, y in origins)]:
-        x = problem.start_x(y)
-        if _max_violation(problem, x) <= FEASIBLE and problem.objective(x)[0] < best[0]:
-            best = (problem.objective(x)[0], x)
+    keep_if_better(problem.start_x(y0))  # the baseline, also when it was not a start
     x = best[1]
     y = x[: problem.ny]
     return CamshaftDesign(
