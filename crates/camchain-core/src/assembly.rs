@@ -31,8 +31,12 @@ pub fn relax(
     d.hold_drivers = true;
     prepare(m, d);
     let f = (-damping_rate * dt).exp();
+    let max_link_speed = |d: &Data| {
+        (0..m.n_links)
+            .map(|i| (d.vx[i].powi(2) + d.vy[i].powi(2)).sqrt())
+            .fold(0.0, f64::max)
+    };
     let mut n = 0;
-    let mut max_speed = f64::INFINITY;
     while n < max_steps {
         if !step(m, d, dt) {
             break;
@@ -49,15 +53,12 @@ pub fn relax(
         ] {
             v.iter_mut().for_each(|x| *x *= f);
         }
-        if n.is_multiple_of(256) {
-            max_speed = (0..m.n_links)
-                .map(|i| (d.vx[i].powi(2) + d.vy[i].powi(2)).sqrt())
-                .fold(0.0, f64::max);
-            if max_speed < speed_tol {
-                break;
-            }
+        // Checked now and then: the scan costs as much as a step's kick.
+        if n.is_multiple_of(256) && max_link_speed(d) < speed_tol {
+            break;
         }
     }
+    let max_speed = max_link_speed(d);
     d.hold_drivers = hold;
     d.steps = 0;
     let converged = max_speed < speed_tol && d.status == Status::Running;

@@ -224,3 +224,22 @@ fn regression_a_link_near_the_end_of_a_strongly_curved_shoe_is_seen() {
         sim.data.g_normal_force[0]
     );
 }
+
+#[test]
+fn regression_relaxation_reports_the_speed_it_ends_with() {
+    // Bug: the link speed was measured every 256 steps only, so a relaxation
+    // of fewer steps reported an infinite speed and no convergence, and a
+    // longer one the speed of its last multiple of 256 steps.
+    let s = one_link(silent(), 0.0, 0.0, 0.0, [0.0, 0.0]);
+    let mut sim = Simulation::new(Model::from_json(&s.to_string()).unwrap(), None, None);
+    let r = sim.relax(5e3, 100, 1e-7);
+    assert!(r.converged && r.max_speed == 0.0, "{r:?}");
+    sim.data.vx[0] = 1.0;
+    sim.state_changed();
+    let r = sim.relax(1e3, 300, 1e-12);
+    let expect = (-1e3 * sim.dt * 300.0).exp();
+    assert!(
+        (r.max_speed - expect).abs() < 1e-9 * expect,
+        "{r:?} vs {expect}"
+    );
+}
