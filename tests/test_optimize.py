@@ -3,7 +3,9 @@ the gradients, the headline on sc400, and the promises of the optimiser: never w
 than its start, every rule met on the written engine (checked by the torque
 analysis), same input same output, an impossible request fails clearly."""
 
+import contextlib
 import importlib.util
+import io
 import json
 from dataclasses import replace
 from pathlib import Path
@@ -44,9 +46,6 @@ def tw550():
 def headline(sc400, tmp_path_factory):
     """The issue's run: sc400, design 7500 rpm, SL 8000, defaults, through the CLI."""
     out = tmp_path_factory.mktemp("opt") / "sc400"
-    import contextlib
-    import io
-
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
         status = cli(
@@ -166,6 +165,23 @@ def test_objective_and_constraint_gradients_are_exact(sc400, objective, friction
     g_fd = (problem.constraints(x + d) - problem.constraints(x - d)) / 2
     g_exact = problem.constraints_jac(x) @ d
     np.testing.assert_allclose(g_exact, g_fd, atol=1e-9 * np.max(np.abs(g_fd)) + 1e-14)
+
+
+def test_gradients_are_exact_for_bucket_tappets(tw550):
+    """The bucket terms (face excursion, flat-face radius) and a timing window."""
+    st = design_settings(
+        tw550, design_rpm=6000, limit_rpm=8000, check_timing_tol_deg=2.0, n_points=360
+    )
+    for cam in tw550.camshafts:
+        problem = _Problem(cam, st)
+        rng = np.random.default_rng(5)
+        x = problem.start_x(rng.normal(0.0, 0.2, problem.ny))
+        d = rng.normal(size=problem.nx) * 1e-5
+        f_up, f_dn = problem.objective(x + d)[0], problem.objective(x - d)[0]
+        assert (f_up - f_dn) / 2 == pytest.approx(problem.objective(x)[1] @ d, rel=1e-6)
+        g_fd = (problem.constraints(x + d) - problem.constraints(x - d)) / 2
+        g_exact = problem.constraints_jac(x) @ d
+        np.testing.assert_allclose(g_exact, g_fd, atol=1e-9 * np.max(np.abs(g_fd)) + 1e-14)
 
 
 # ------------------------------------------------------------ the headline

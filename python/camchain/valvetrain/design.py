@@ -292,35 +292,31 @@ def design_checks(
                         "equal",
                     )
                 )
-        o0, c0 = check_lift_angles(base.lift, settings.check_lift)
-        o1, c1 = check_lift_angles(lobe.lift, settings.check_lift)
-        shift = TimingShift(
-            name,
-            _crank_deg(o0, ratio),
-            _crank_deg(o0, ratio) + np.rad2deg(o1 - o0) * ratio,
-            _crank_deg(c0, ratio),
-            _crank_deg(c0, ratio) + np.rad2deg(c1 - c0) * ratio,
-        )
+        shift, check = _timing_check(base, lobe, settings, ratio)
         timing.append(shift)
-        moved = float(np.deg2rad(shift.max_shift_deg))
-        tol = settings.check_timing_tol
-        if tol is None:
-            checks.append(Check("check_lift_timing", name, moved, None, "rad", True, None, "info"))
-        else:
-            # a hair over the tolerance for the dense-sample crossing estimate
-            checks.append(
-                Check(
-                    "check_lift_timing",
-                    name,
-                    moved,
-                    tol,
-                    "rad",
-                    moved <= tol + ANGLE_TOL * ratio,
-                    None,
-                    "max",
-                )
-            )
+        checks.append(check)
     return checks, timing
+
+
+def _timing_check(base, lobe, settings: DesignSettings, ratio: float) -> tuple[TimingShift, Check]:
+    """How far the check-lift timing of ``lobe`` moved from ``base`` (crank rad), as a
+    rule when it is held, else for information."""
+    o0, c0 = check_lift_angles(base.lift, settings.check_lift)
+    o1, c1 = check_lift_angles(lobe.lift, settings.check_lift)
+    shift = TimingShift(
+        lobe.name,
+        _crank_deg(o0, ratio),
+        _crank_deg(o0, ratio) + np.rad2deg(o1 - o0) * ratio,
+        _crank_deg(c0, ratio),
+        _crank_deg(c0, ratio) + np.rad2deg(c1 - c0) * ratio,
+    )
+    moved = float(np.deg2rad(shift.max_shift_deg))
+    tol = settings.check_timing_tol
+    if tol is None:
+        return shift, Check("check_lift_timing", lobe.name, moved, None, "rad", True, None, "info")
+    # a hair over the tolerance for the dense-sample crossing estimate
+    holds = moved <= tol + ANGLE_TOL * ratio
+    return shift, Check("check_lift_timing", lobe.name, moved, tol, "rad", holds, None, "max")
 
 
 def run_design(
