@@ -19,6 +19,7 @@ from camchain.valvetrain.camshaft import Camshaft
 from camchain.valvetrain.checks import RPM, Check
 from camchain.valvetrain.lift import TWO_PI
 from camchain.valvetrain.optimize import (
+    DENSE,
     CamshaftDesign,
     DesignSettings,
     PrecisionPoint,
@@ -32,7 +33,6 @@ REPORT_STEP_RPM = 250.0
 # (written to 12 significant digits): a nanometre of lift, a micro-radian of angle.
 LIFT_TOL = 1e-9
 ANGLE_TOL = 1e-6
-DENSE = 20001  # samples over an event for the lift checks
 
 
 def design_settings(

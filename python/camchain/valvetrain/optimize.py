@@ -52,6 +52,7 @@ VARIABLE_SCALE = 1.0e-3
 # where the optimiser did) without restricting any real design.
 PEAK_GUARD = 1.0e-3
 FEASIBLE = 1.0e-6  # scaled constraint violation regarded as met by the optimiser
+DENSE = 20001  # samples over an event where a lift is measured (timing, area)
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,7 @@ def lift_area(lift) -> float:
     return float(area_weights(lift) @ lift.control_points)
 
 
-def check_lift_angles(lift, height: float, n: int = 20001) -> tuple[float, float]:
+def check_lift_angles(lift, height: float, n: int = DENSE) -> tuple[float, float]:
     """Cam angles (rad, unwrapped from the event start) where the lift first reaches
     ``height`` on opening and last leaves it on closing (linear between dense samples)."""
     theta = lift.start + np.linspace(0.0, lift.duration, n)
