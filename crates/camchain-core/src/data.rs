@@ -75,7 +75,9 @@ pub struct Data {
     /// Largest bushing stretch beyond clearance in the last evaluation, and where.
     pub max_stretch: f64,
     pub max_stretch_joint: usize,
-    /// Largest contact depth in the last evaluation, and where.
+    /// The contact of the last evaluation nearest its law's detection depth:
+    /// its depth as a share of that depth, the depth, and where.
+    pub max_depth_share: f64,
     pub max_depth: f64,
     pub max_depth_where: (u8, usize, usize),
     pub status: Status,
@@ -129,6 +131,7 @@ impl Data {
             pl_force: z(nt),
             max_stretch: 0.0,
             max_stretch_joint: 0,
+            max_depth_share: 0.0,
             max_depth: 0.0,
             max_depth_where: (0, 0, 0),
             status: Status::Running,

@@ -57,9 +57,13 @@ fn apply_contact(
     f
 }
 
+/// Keep the contact nearest its detection depth `limit` (contact laws may
+/// differ in it), for the divergence check.
 #[inline(always)]
-fn note_depth(d: &mut Data, depth: f64, kind: u8, body: usize, link: usize) {
-    if depth > d.max_depth {
+pub(crate) fn note_depth(d: &mut Data, depth: f64, limit: f64, kind: u8, body: usize, link: usize) {
+    let share = depth / limit;
+    if share > d.max_depth_share {
+        d.max_depth_share = share;
         d.max_depth = depth;
         d.max_depth_where = (kind, body, link);
     }
@@ -267,7 +271,7 @@ fn tooth_contacts(m: &Model, d: &mut Data) {
                         };
                         let nc = edge_edge(&link, &tooth, law.max_depth, &mut contacts);
                         for c in &contacts[..nc] {
-                            note_depth(d, c.depth, WHERE_TOOTH, k, i);
+                            note_depth(d, c.depth, law.max_depth, WHERE_TOOTH, k, i);
                             let f = apply_contact(d, i, c, &body, law, true);
                             force = sub(force, f);
                             torque -= cross(sub(c.point, centre), f);
@@ -313,7 +317,7 @@ fn tooth_contacts(m: &Model, d: &mut Data) {
                     // The roller belongs to the link ahead (the last link for the end pin).
                     let i = j.min(n - 1);
                     for c in found.iter().flatten() {
-                        note_depth(d, c.depth, WHERE_TOOTH, k, i);
+                        note_depth(d, c.depth, law.max_depth, WHERE_TOOTH, k, i);
                         // A free roller: no friction torque reaches the link.
                         let f = apply_contact(d, i, c, &body, law, false);
                         force = sub(force, f);
@@ -369,7 +373,7 @@ fn guide_contacts(m: &Model, d: &mut Data) {
                         s.cos_half,
                         law.max_depth,
                     ) {
-                        note_depth(d, c.depth, WHERE_GUIDE, g, i);
+                        note_depth(d, c.depth, law.max_depth, WHERE_GUIDE, g, i);
                         let f = apply_contact(d, i, &c, &body, law, true);
                         normal_sum += dot(f, c.normal);
                         torque -= cross(sub(c.point, pivot), f);
@@ -395,7 +399,7 @@ fn guide_contacts(m: &Model, d: &mut Data) {
                             normal: en,
                             depth,
                         };
-                        note_depth(d, depth, WHERE_GUIDE, g, i);
+                        note_depth(d, depth, law.max_depth, WHERE_GUIDE, g, i);
                         let f = apply_contact(d, i, &c, &body, law, true);
                         normal_sum += dot(f, c.normal);
                         torque -= cross(sub(c.point, pivot), f);
@@ -423,7 +427,7 @@ fn tensioners(m: &Model, d: &mut Data) {
         let depth = dot(sub(tip, pad), ten.axis);
         let mut f_pad = 0.0;
         if depth > 0.0 {
-            note_depth(d, depth, WHERE_PLUNGER, t, 0);
+            note_depth(d, depth, law.max_depth, WHERE_PLUNGER, t, 0);
             let rate = v - dot(pad_v, ten.axis);
             f_pad = law.normal_force(depth, rate);
             d.g_torque[g] += cross(arm, scale(ten.axis, f_pad));
@@ -481,6 +485,7 @@ fn guide_and_sprocket_motion(m: &Model, d: &mut Data) {
 /// Evaluate all forces at the current state.
 pub fn evaluate(m: &Model, d: &mut Data) {
     d.max_stretch = 0.0;
+    d.max_depth_share = 0.0;
     d.max_depth = 0.0;
     kinematics(m, d);
     bushings(m, d);

@@ -170,19 +170,15 @@ fn check(m: &Model, d: &mut Data) -> bool {
         };
         return false;
     }
-    let limit = |law: &crate::forces::contact::ContactLaw| 0.9 * law.max_depth;
-    let (kind, body, link) = d.max_depth_where;
-    let over = match kind {
-        WHERE_TOOTH => d.max_depth > limit(&m.tooth_contact),
-        WHERE_GUIDE => d.max_depth > limit(&m.guide_contact),
-        WHERE_PLUNGER => d.max_depth > limit(&m.plunger_contact),
-        _ => false,
-    };
-    if over {
+    // Deeper than this share of the detection depth, a contact is about to
+    // pass through (beyond it, it is taken for the far side and dropped).
+    if d.max_depth_share > 0.9 {
+        let (kind, body, link) = d.max_depth_where;
         let element = match kind {
             WHERE_TOOTH => format!("link {link} on sprocket '{}'", m.sprockets[body].name),
             WHERE_GUIDE => format!("link {link} on guide '{}'", m.guides[body].name),
-            _ => format!("plunger of tensioner '{}'", m.tensioners[body].name),
+            WHERE_PLUNGER => format!("plunger of tensioner '{}'", m.tensioners[body].name),
+            _ => unreachable!("a contact share > 0 has a place"),
         };
         d.status = Status::Diverged {
             time: t,
@@ -207,4 +203,45 @@ fn check(m: &Model, d: &mut Data) -> bool {
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluate::note_depth;
+
+    #[test]
+    fn regression_a_contact_past_its_own_detection_depth_stops_the_run() {
+        // Bug: only the deepest contact was compared with its law's limit, so
+        // a guide contact past a small guide max_depth went unseen while a
+        // deeper tooth contact (with a larger max_depth) was still fine.
+        let law = |max_depth: f64| {
+            serde_json::json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8,
+                "exponent": 1.0, "damping": 0.0}, "max_depth": max_depth})
+        };
+        let spec = serde_json::json!({
+            "chain": {"n_links": 1, "pitch": 6.35e-3, "link_mass": 2.2e-3,
+                "link_inertia": 1.5e-8, "closed": false,
+                "shape": {"kind": "roller", "roller_radius": 2e-3, "back_offset": 2e-3,
+                          "back_half_length": 3e-3},
+                "bushing": {"stiffness": 5e7, "clearance": 2e-5, "damping": 0.0}},
+            "travel_sense": 1.0,
+            "guides": [{"name": "shoe", "shoes": [{"centre": [0.0, 1.0], "radius": 1.0,
+                "mid_angle": -1.5, "half_angle": 0.1}]}],
+            "tooth_contact": law(0.5e-3),
+            "guide_contact": law(0.1e-3),
+            "plunger_contact": law(0.5e-3),
+            "initial": {"link_x": [0.0], "link_y": [0.0], "link_angle": [0.0],
+                        "sprocket_angle": [], "guide_angle": [0.0]},
+        });
+        let m = Model::from_json(&spec.to_string()).unwrap();
+        let mut d = Data::new(&m);
+        note_depth(&mut d, 0.2e-3, 0.5e-3, WHERE_TOOTH, 0, 0);
+        note_depth(&mut d, 0.095e-3, 0.1e-3, WHERE_GUIDE, 0, 0);
+        assert!(!check(&m, &mut d));
+        match &d.status {
+            Status::Diverged { element, .. } => assert!(element.contains("guide 'shoe'")),
+            s => panic!("{s:?}"),
+        }
+    }
 }
