@@ -19,6 +19,7 @@ from camchain.config.schema import (
 from camchain.valvetrain.bucket import BucketTappet
 from camchain.valvetrain.follower import FollowerResponse
 from camchain.valvetrain.lift import (
+    BOUNDARY_ZEROS,
     TWO_PI,
     BezierLift,
     event_from_table,
@@ -115,9 +116,9 @@ def _lift_law(cfg: LobeConfig, ratio: float, peak_cam: float, base: Path | None)
         span = np.deg2rad(span_deg)
         duration = span / ratio if lift.angle == "crank" else span
         points = fit_bezier(u, s, lift.degree)
-    if np.any(points[:4] != 0) or np.any(points[-4:] != 0):
+    if np.any(points[:BOUNDARY_ZEROS] != 0) or np.any(points[-BOUNDARY_ZEROS:] != 0):
         raise ConfigError(
-            f"('{cfg.name}').lift: the first and last four control points must be 0 "
+            f"('{cfg.name}').lift: the first and last {BOUNDARY_ZEROS} control points must be 0 "
             "(zero lift, velocity, acceleration and jerk at the event ends)"
         )
     u_peak, _ = peak_parameter(points)
