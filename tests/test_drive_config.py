@@ -105,6 +105,13 @@ def test_flank_angle_range_in_the_message_is_the_one_checked():
         load_drive(data)
 
 
+def test_bushing_smoothing_wider_than_the_clearance_is_refused():
+    data = _tw550_data()
+    data["chain"]["bushing"]["smoothing"] = "0.03 mm"
+    with pytest.raises(ConfigError, match=r"smoothing = 0.03 mm must lie in \[0, clearance = 0.02"):
+        load_drive(data)
+
+
 def test_missing_cam_load_is_named():
     cfg = two_sprocket_drive()
     data = cfg.model_dump(mode="json")

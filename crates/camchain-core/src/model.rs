@@ -466,6 +466,13 @@ impl Model {
         non_negative("chain.bushing.clearance", c.bushing.clearance)?;
         non_negative("chain.bushing.damping", c.bushing.damping)?;
         non_negative("chain.bushing.smoothing", c.bushing.smoothing)?;
+        if c.bushing.smoothing > c.bushing.clearance {
+            // The band would reach below zero offset: a force with no direction.
+            return err(format!(
+                "chain.bushing.smoothing = {} m: must not exceed chain.bushing.clearance = {} m",
+                c.bushing.smoothing, c.bushing.clearance
+            ));
+        }
         non_negative("chain.bushing.rot_stiffness", c.bushing.rot_stiffness)?;
         non_negative("chain.bushing.rot_damping", c.bushing.rot_damping)?;
         if spec.travel_sense != 1.0 && spec.travel_sense != -1.0 {

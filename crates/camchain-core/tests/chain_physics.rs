@@ -293,3 +293,15 @@ fn regression_energy_counts_the_rotational_joint_springs() {
     }
     assert!(worst < 1e-3 * e0, "{worst:.3e} J of {e0:.3e} J");
 }
+
+#[test]
+fn a_smoothing_band_wider_than_the_clearance_is_refused_with_both_numbers() {
+    let mut c = chain(3, 0.0, true);
+    c["bushing"]["smoothing"] = json!(30e-6);
+    let s = spec(c, vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+    let e = Model::from_json(&s.to_string()).unwrap_err().0;
+    assert!(
+        e.contains("chain.bushing.smoothing = 0.00003 m") && e.contains("clearance = 0.00002 m"),
+        "{e}"
+    );
+}

@@ -56,6 +56,11 @@ class BushingConfig(StrictModel):
             raise ValueError(f"bushing.clearance must be >= 0, got {self.clearance} m")
         if self.damping < 0:
             raise ValueError(f"bushing.damping must be >= 0, got {self.damping} N s/m")
+        if self.smoothing is not None and not 0 <= self.smoothing <= self.clearance:
+            raise ValueError(
+                f"bushing.smoothing = {self.smoothing * 1e3:g} mm must lie in [0, clearance = "
+                f"{self.clearance * 1e3:g} mm]"
+            )
         return self
 
 
