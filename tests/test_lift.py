@@ -96,3 +96,24 @@ def test_table_lift_import_reproduces_the_cam(tmp_path, sc400):
     ta = analyse_camshaft(sc400.camshafts[0], [6000.0]).torque
     tb = analyse_camshaft(imported.camshafts[0], [6000.0]).torque
     np.testing.assert_allclose(tb, ta, atol=1e-4)
+
+
+def test_check_lift_timing_in_makers_terms(sc400, tw550):
+    """1 mm timing found on a fine crank-angle grid, independently: sc400 inlet opens
+    where the lift first passes 1 mm, quoted from the gas-exchange TDC (360 crank deg);
+    tw550 cylinder 2 (firing 270 deg later) is quoted exactly like cylinder 1."""
+    from camchain.valvetrain.timing import valve_timing
+
+    crank = np.arange(0.0, 720.0, 0.001)
+    inlet = sc400.camshafts[0].lobes[0]
+    s = inlet.lift.sample(np.deg2rad(crank / 2.0)).s
+    above = crank[s >= 1e-3]
+    t = valve_timing(inlet, 2.0)
+    assert t.opens_ref == "BTDC" and t.closes_ref == "ABDC"
+    assert 360.0 - t.opens_deg == pytest.approx(above[0], abs=2e-3)
+    assert 540.0 + t.closes_deg == pytest.approx(above[-1], abs=2e-3)
+    c1, c2 = tw550.camshafts[1].lobes
+    t1, t2 = valve_timing(c1, 2.0), valve_timing(c2, 2.0)
+    assert (t1.opens_ref, t1.closes_ref) == ("BBDC", "ATDC")
+    assert t2.opens_deg == pytest.approx(t1.opens_deg, abs=1e-9)
+    assert t2.closes_deg == pytest.approx(t1.closes_deg, abs=1e-9)

@@ -9,6 +9,7 @@ import numpy as np
 
 from camchain.valvetrain.analysis import CamshaftAnalysis
 from camchain.valvetrain.checks import Check
+from camchain.valvetrain.timing import valve_timing
 
 _DISPLAY = {"m": (1e3, "mm"), "Pa": (1e-6, "MPa"), "rad": (180.0 / np.pi, "deg"), "rpm": (1, "rpm")}
 
@@ -32,6 +33,9 @@ def summary_table(result: CamshaftAnalysis) -> str:
             f"  {rpm:10.0f} {s.rms_Nm[i]:9.3f} {s.peak1_Nm[i]:10.3f} {s.peak2_Nm[i]:10.3f} "
             f"{s.mean_Nm[i]:9.3f} {s.hertz_max_MPa[i]:10.1f}"
         )
+    ratio = result.camshaft.crank_to_cam_ratio
+    for lobe in result.camshaft.lobes:
+        lines.append(f"  {lobe.name:>15} valve timing: {valve_timing(lobe, ratio).text()}")
     for c in s.checks:
         value, limit, unit = check_display(c)
         rel = ">=" if c.kind == "min" else "<="
@@ -82,9 +86,22 @@ def torque_json(result: CamshaftAnalysis) -> dict:
                 "lift_mm": (lift.s * 1e3).tolist(),
                 "max_lift_mm": float(lift.s.max() * 1e3),
                 "max_lift_cam_deg": float(np.rad2deg(lobe.max_lift_angle)),
+                "check_lift_timing": _timing_json(lobe, result.camshaft.crank_to_cam_ratio),
             }
             for lobe, lift in zip(result.camshaft.lobes, result.tables.lifts, strict=True)
         ],
+    }
+
+
+def _timing_json(lobe, ratio: float) -> dict:
+    t = valve_timing(lobe, ratio)
+    return {
+        "check_lift_mm": t.check_lift * 1e3,
+        "opens_crank_deg": t.opens_deg,
+        "opens_ref": t.opens_ref,
+        "closes_crank_deg": t.closes_deg,
+        "closes_ref": t.closes_ref,
+        "duration_crank_deg": t.duration_deg,
     }
 
 

@@ -51,6 +51,7 @@ class Lobe:
     contact_modulus: float  # Hertz E*, Pa
     rotation: float  # +1 counter-clockwise cam, -1 clockwise
     max_lift_angle: float  # cam angle of max lift (a precision point), rad
+    tdc_angle: float = np.pi  # cam angle of this cylinder's gas-exchange TDC, rad
 
     def respond(self, theta: np.ndarray, lift=None) -> FollowerResponse:
         samples = (lift or self.lift).sample(theta)
@@ -197,6 +198,7 @@ def _compile_lobe(
         contact_modulus=effective_modulus(cfg.material, lc.follower.material),
         rotation=rotation,
         max_lift_angle=peak_cam,
+        tdc_angle=float(np.mod(0.5 * TWO_PI + offset / ratio, TWO_PI)),
     )
 
 

@@ -17,14 +17,12 @@ from camchain.engine import Engine, compile_engine, parse_config
 from camchain.valvetrain.analysis import DEFAULT_POINTS, CamshaftAnalysis, analyse_camshaft
 from camchain.valvetrain.camshaft import Camshaft
 from camchain.valvetrain.checks import RPM, Check
-from camchain.valvetrain.lift import TWO_PI
+from camchain.valvetrain.lift import DENSE, TWO_PI, check_lift_angles
 from camchain.valvetrain.optimize import (
-    DENSE,
     CamshaftDesign,
     DesignSettings,
     PrecisionPoint,
     bound_camshaft,
-    check_lift_angles,
     optimize_camshaft,
 )
 

@@ -181,6 +181,29 @@ def _event_basis(key: tuple) -> tuple[np.ndarray, ...]:
     return tuple(mats)
 
 
+DENSE = 20001  # samples over an event where a lift is measured (timing, area)
+CHECK_LIFT = 1.0e-3  # the usual check height of valve timing, m
+
+
+def check_lift_angles(lift, height: float = CHECK_LIFT, n: int = DENSE) -> tuple[float, float]:
+    """Cam angles (rad, unwrapped from the event start) where the lift first reaches
+    ``height`` on opening and last leaves it on closing (linear between dense samples)."""
+    theta = lift.start + np.linspace(0.0, lift.duration, n)
+    s = lift.sample(np.mod(theta, TWO_PI)).s
+    above = np.nonzero(s >= height)[0]
+    if len(above) == 0:
+        return np.nan, np.nan
+    i, j = above[0], above[-1]
+
+    def cross(k0, k1):
+        t = (height - s[k0]) / (s[k1] - s[k0])
+        return float(theta[k0] + t * (theta[k1] - theta[k0]))
+
+    opening = cross(i - 1, i) if i > 0 else float(theta[0])
+    closing = cross(j, j + 1) if j + 1 < n else float(theta[-1])
+    return opening, closing
+
+
 def fit_bezier(u: np.ndarray, lift: np.ndarray, degree: int) -> np.ndarray:
     """Least-squares Bezier of ``degree`` through samples (u in [0, 1]) with the
     C3 boundary zeros imposed: how a measured lift table becomes a design law."""

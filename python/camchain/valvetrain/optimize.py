@@ -34,7 +34,14 @@ from scipy.optimize import differential_evolution, minimize
 from camchain.config.base import ConfigError
 from camchain.valvetrain.analysis import analyse_camshaft, cam_grid, cam_speed
 from camchain.valvetrain.camshaft import Camshaft, Lobe
-from camchain.valvetrain.lift import BOUNDARY_ZEROS, TWO_PI, BezierLift, elevate
+from camchain.valvetrain.lift import (
+    BOUNDARY_ZEROS,
+    CHECK_LIFT,
+    TWO_PI,
+    BezierLift,
+    check_lift_angles,
+    elevate,
+)
 from camchain.valvetrain.rocker import RollerRocker
 from camchain.valvetrain.sensitivity import (
     TermsWithPartials,
@@ -44,7 +51,6 @@ from camchain.valvetrain.sensitivity import (
 )
 
 OBJECTIVES = ("rms", "rms-range", "peak", "mix")
-CHECK_LIFT = 1.0e-3  # m, the usual check height of valve timing
 # Variables are control-point moves in mm: well scaled for SLSQP.
 VARIABLE_SCALE = 1.0e-3
 # How much the strict-maximum guard lowers the allowed lift at half an event from the
@@ -52,7 +58,6 @@ VARIABLE_SCALE = 1.0e-3
 # where the optimiser did) without restricting any real design.
 PEAK_GUARD = 1.0e-3
 FEASIBLE = 1.0e-6  # scaled constraint violation regarded as met by the optimiser
-DENSE = 20001  # samples over an event where a lift is measured (timing, area)
 
 
 @dataclass(frozen=True)
@@ -141,25 +146,6 @@ def area_weights(lift: BezierLift) -> np.ndarray:
 
 def lift_area(lift) -> float:
     return float(area_weights(lift) @ lift.control_points)
-
-
-def check_lift_angles(lift, height: float, n: int = DENSE) -> tuple[float, float]:
-    """Cam angles (rad, unwrapped from the event start) where the lift first reaches
-    ``height`` on opening and last leaves it on closing (linear between dense samples)."""
-    theta = lift.start + np.linspace(0.0, lift.duration, n)
-    s = lift.sample(np.mod(theta, TWO_PI)).s
-    above = np.nonzero(s >= height)[0]
-    if len(above) == 0:
-        return math.nan, math.nan
-    i, j = above[0], above[-1]
-
-    def cross(k0, k1):
-        t = (height - s[k0]) / (s[k1] - s[k0])
-        return float(theta[k0] + t * (theta[k1] - theta[k0]))
-
-    opening = cross(i - 1, i) if i > 0 else float(theta[0])
-    closing = cross(j, j + 1) if j + 1 < n else float(theta[-1])
-    return opening, closing
 
 
 # ---------------------------------------------------------------- problem set-up
