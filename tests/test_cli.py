@@ -130,3 +130,10 @@ def test_demo_writes_every_part(tmp_path, capsys):
     ):
         assert any((tmp_path / part).iterdir()), part
     assert (tmp_path / "sc400/optimize/optimized.toml").is_file()
+
+
+def test_bad_grid_points_exit_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["torque", "sc400", "--points", "10"])
+    assert exc.value.code == 2
+    assert "--points" in capsys.readouterr().err

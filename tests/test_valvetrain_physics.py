@@ -355,3 +355,22 @@ def test_pivot_reaction_closes_the_rocker_force_balance(sc400):
         pivot = resp.pivot_static + omega**2 * resp.pivot_inertial
         expected = -fc * normal + tip * lobe.follower.valve_axis[:, None]
         np.testing.assert_allclose(pivot, expected, atol=1e-9 * np.abs(expected).max())
+
+
+def test_results_converge_as_the_cam_grid_is_refined(sc400, tw550):
+    """RMS is the integral of a periodic function whose lift is C3 where the event meets
+    the base circle, so the rectangle rule converges as h^4: each halving of the step
+    cuts the error about 16x. Peaks and float speed are sampled extrema, O(h^2)."""
+    for cam in (*sc400.camshafts, *tw550.camshafts):
+        runs = [
+            analyse_camshaft(cam, [4000.0, 8000.0], n_points=n, idle_rpm=1000, limit_rpm=8000)
+            for n in (720, 1440, 2880, 23040)
+        ]
+        rms = np.array([r.summary.rms_Nm for r in runs])
+        err = np.abs(rms[:3] - rms[3])
+        assert np.all(err[0] < 1e-8 * rms[3])
+        assert np.all(err[1] * 10 < err[0]) and np.all(err[2] * 10 < err[1])
+        a, b = runs[0].summary, runs[3].summary
+        np.testing.assert_allclose(a.peak1_Nm, b.peak1_Nm, rtol=2e-4)
+        np.testing.assert_allclose(a.peak2_Nm, b.peak2_Nm, rtol=2e-4)
+        assert a.float_speed_rpm == pytest.approx(b.float_speed_rpm, rel=1e-4)

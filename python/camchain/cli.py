@@ -25,6 +25,16 @@ def _rpm_list(text: str) -> list[float]:
     return values
 
 
+def _grid_points(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 90:
+        raise argparse.ArgumentTypeError(f"--points {text!r}: need an integer of at least 90")
+    return n
+
+
 def _cmd_show(args) -> int:
     from camchain.engine import read_config_text
 
@@ -193,7 +203,9 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="engine speeds in rpm, e.g. 4000,6000,8000 (default: the engine's)",
     )
-    p.add_argument("--points", type=int, default=720, help="cam-angle grid points (default 720)")
+    p.add_argument(
+        "--points", type=_grid_points, default=720, help="cam-angle grid points (default 720)"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     p.add_argument("--out", help="write CSV tables, PNG plots and netCDF here")
     p.set_defaults(func=_cmd_torque)
