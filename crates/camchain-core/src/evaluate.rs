@@ -70,6 +70,9 @@ pub(crate) fn note_depth(d: &mut Data, depth: f64, limit: f64, kind: u8, body: u
 }
 
 /// Pin positions and velocities from the link states; force sums reset to gravity.
+/// Inlined: as an outlined call (it has two callers) the tw550 step ran 17 %
+/// slower (56 vs 48 ns per link-step).
+#[inline(always)]
 pub fn kinematics(m: &Model, d: &mut Data) {
     let hp = m.half_pitch;
     let (gx, gy) = (m.gravity[0] * m.link_mass, m.gravity[1] * m.link_mass);
