@@ -7,31 +7,20 @@ tensioner force, cam speed fluctuation and timing error.
 
 from __future__ import annotations
 
+import math
 import sys
-import tomllib
 from pathlib import Path
 
-from camchain.config.drive import load_drive
-from camchain.drive import compile_drive, save, simulate, summary
-from camchain.drive.cases import TW550_DRIVE_TOML
+from camchain.drive import compile_engine_drive, save, simulate, summary
+from camchain.engine import load
 
 SPEEDS_RPM = (1000.0, 6000.0)
 
 
 def tw550_model():
-    """The tw550 drive with valve-train cam loads from the engine's camshafts."""
-    from camchain.engine import load
-    from camchain.valvetrain.analysis import cam_load_tables
-
-    engine = load("tw550")
-    if getattr(engine.config, "drive", None) is not None:
-        from camchain.drive import compile_engine_drive
-
-        return compile_engine_drive(engine)
-    data = tomllib.loads(TW550_DRIVE_TOML)
-    for sprocket in data["sprockets"][1:]:
-        sprocket["load"] = {"kind": "valve_train", "camshaft": sprocket["name"]}
-    return compile_drive(load_drive(data, "tw550 drive"), cam_loads=cam_load_tables(engine))
+    """The tw550 drive (its engine's [drive] table) loaded by the valve-train
+    tables of its own camshafts."""
+    return compile_engine_drive(load("tw550"))
 
 
 def main(out_dir: str | None = None, crank_revs: float = 2.0) -> dict[float, dict]:
@@ -44,8 +33,8 @@ def main(out_dir: str | None = None, crank_revs: float = 2.0) -> dict[float, dic
         print(
             f"{rpm:6.0f} rpm: tension peak {s['tension_peak']:6.1f} N, RMS "
             f"{s['tension_rms']:6.1f} N; plunger force max {s['plunger_force_max']:6.1f} N; "
-            f"inlet cam speed swing {s['speed_fluctuation_inlet'] * 30 / 3.141592653589793:5.1f} "
-            f"rpm, timing error range {s['timing_error_range_inlet'] * 57.29578:4.2f} deg"
+            f"inlet cam speed swing {s['speed_fluctuation_inlet'] * 30 / math.pi:5.1f} "
+            f"rpm, timing error range {math.degrees(s['timing_error_range_inlet']):4.2f} deg"
         )
         if out_dir is not None:
             Path(out_dir).mkdir(parents=True, exist_ok=True)
