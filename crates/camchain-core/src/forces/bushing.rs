@@ -35,11 +35,12 @@ pub fn engagement(b: &BushingSpec, r: f64) -> f64 {
 }
 
 /// Radial force [N], positive pulling the pins together: spring + damping at
-/// radial speed `r_dot`. May go slightly negative while a bearing pin recoils
-/// (a bushing is bilateral).
+/// radial speed `r_dot`. Never negative: beyond the clearance the pin bears on
+/// one side of its bush, a contact that presses but cannot hold, so damping
+/// while the pin recoils may cancel the spring but not push the links apart.
 #[inline(always)]
 pub fn radial_force(b: &BushingSpec, r: f64, r_dot: f64) -> f64 {
-    spring_force(b, r) + b.damping * engagement(b, r) * r_dot
+    (spring_force(b, r) + b.damping * engagement(b, r) * r_dot).max(0.0)
 }
 
 /// Elastic energy [J] at offset r (the potential of `spring_force`).
@@ -110,5 +111,16 @@ mod tests {
         assert_eq!(spring_force(&b, 20e-6), 0.0);
         assert!((spring_force(&b, 21e-6) - 50.0).abs() < 1e-9);
         assert_eq!(engagement(&b, 19e-6), 0.0);
+    }
+
+    #[test]
+    fn regression_bushing_damping_never_pushes_the_pins_apart() {
+        // Bug: spring + damping went negative while a bearing pin recoiled
+        // from the bush wall (tw550 at 6000 rpm: joints down to -3.8 N).
+        let b = spec(2e-6);
+        let r = 23e-6; // bearing, spring force 150 N
+        assert!((radial_force(&b, r, -1.0) - 100.0).abs() < 1e-9);
+        assert_eq!(radial_force(&b, r, -10.0), 0.0, "recoil at 10 m/s");
+        assert_eq!(radial_force(&b, 20.5e-6, -10.0), 0.0, "inside the band");
     }
 }
