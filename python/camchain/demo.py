@@ -13,9 +13,10 @@ from camchain.report import optimize as optimize_report
 from camchain.report.staging import staged_folder
 from camchain.report.torque import summary_table, write_outputs
 from camchain.valvetrain.analysis import analyse_engine, cam_load_tables
+from camchain.valvetrain.checks import RPM
 from camchain.valvetrain.design import design_settings, run_design
 
-DRIVE_REVS = 4.0  # crank revolutions recorded per drive run
+DRIVE_REVS = 8.0  # crank revolutions recorded per drive run
 
 
 def _say(text: str) -> None:
@@ -79,12 +80,14 @@ def run_demo(out: Path) -> bool:
         tw550, 6000.0, out / "tw550" / "drive_6000rpm_optimized", cams=cam_load_tables(optimized)
     )
     _say("== what the cam design does to the chain (6000 rpm)")
-    for key, label in (
-        ("tension_peak", "peak chain tension"),
-        ("tension_rms", "RMS tension"),
-        ("plunger_force_max", "max tensioner force"),
+    # Figures that converge; single peaks are set by chaotic impacts (see issue notes).
+    for key, label, scale, unit in (
+        ("tension_rms", "RMS chain tension", 1.0, "N"),
+        ("tension_peak_per_link", "mean per-link peak", 1.0, "N"),
+        ("speed_fluctuation_inlet", "inlet cam speed swing", RPM, "rpm"),
+        ("speed_fluctuation_exhaust", "exhaust cam speed swing", RPM, "rpm"),
     ):
-        change = 100.0 * (new[key] / base[key] - 1.0)
-        _say(f"  {label:<22} {base[key]:8.1f} N -> {new[key]:8.1f} N  ({change:+.1f} %)")
+        b, n = base[key] * scale, new[key] * scale
+        _say(f"  {label:<24} {b:8.1f} {unit} -> {n:8.1f} {unit}  ({100.0 * (n / b - 1.0):+.1f} %)")
     print(f"results in {out}/", file=sys.stderr)
     return sc400.all_hold and tw_design.all_hold
