@@ -121,6 +121,9 @@ fn bushing_on_rear(m: &Model, d: &mut Data, pa: [f64; 2], va: [f64; 2], b: usize
     [fx, fy]
 }
 
+// Kept out of `evaluate`: inlined there (with the never-pushing clamp of the
+// bushing force) the whole step ran ~17 % slower on tw550.
+#[inline(never)]
 fn bushings(m: &Model, d: &mut Data) {
     let n = m.n_links;
     let hp = m.half_pitch;
