@@ -23,6 +23,10 @@ def test_torque_json_contract(capsys):
     names = [lobe["name"] for lobe in cam["lobes"]]
     assert names == ["inlet", "exhaust"]
     assert max(cam["lobes"][0]["lift_mm"]) == pytest.approx(8.5, rel=1e-6)
+    # The rocker is placed with its roller on the base circle: |C0| = Rb + r = 23 mm.
+    rocker = cam["lobes"][0]["rocker"]
+    assert np.hypot(*rocker["roller_centre_mm"]) == pytest.approx(15.0 + 8.0, rel=1e-12)
+    assert rocker["rocker_ratio"] == pytest.approx(1.32, abs=0.01)
     # The printed torque is the analysis torque: RMS from it agrees.
     t = np.array(cam["torque_Nm"][1])
     assert np.sqrt(np.mean((t - t.mean()) ** 2)) == pytest.approx(cam["rms_Nm"][1], rel=1e-12)

@@ -9,6 +9,7 @@ import numpy as np
 
 from camchain.valvetrain.analysis import CamshaftAnalysis
 from camchain.valvetrain.checks import Check
+from camchain.valvetrain.rocker import RollerRocker
 from camchain.valvetrain.timing import valve_timing
 
 _DISPLAY = {"m": (1e3, "mm"), "Pa": (1e-6, "MPa"), "rad": (180.0 / np.pi, "deg"), "rpm": (1, "rpm")}
@@ -36,6 +37,14 @@ def summary_table(result: CamshaftAnalysis) -> str:
     ratio = result.camshaft.crank_to_cam_ratio
     for lobe in result.camshaft.lobes:
         lines.append(f"  {lobe.name:>15} valve timing: {valve_timing(lobe, ratio).text()}")
+        placement = rocker_placement(lobe)
+        if placement:
+            c0, a0 = placement["roller_centre_mm"], placement["tip_centre_mm"]
+            lines.append(
+                f"  {lobe.name:>15} rocker placed: roller centre ({c0[0]:.2f}, {c0[1]:.2f}) mm "
+                f"on the base circle, tip-arc centre ({a0[0]:.2f}, {a0[1]:.2f}) mm, "
+                f"rocker ratio {placement['rocker_ratio']:.3f}"
+            )
     for c in s.checks:
         value, limit, unit = check_display(c)
         rel = ">=" if c.kind == "min" else "<="
@@ -87,9 +96,22 @@ def torque_json(result: CamshaftAnalysis) -> dict:
                 "max_lift_mm": float(lift.s.max() * 1e3),
                 "max_lift_cam_deg": float(np.rad2deg(lobe.max_lift_angle)),
                 "check_lift_timing": _timing_json(lobe, result.camshaft.crank_to_cam_ratio),
+                "rocker": rocker_placement(lobe),
             }
             for lobe, lift in zip(result.camshaft.lobes, result.tables.lifts, strict=True)
         ],
+    }
+
+
+def rocker_placement(lobe) -> dict | None:
+    """Where the code put a rocker so that its roller touches the base circle."""
+    f = lobe.follower
+    if not isinstance(f, RollerRocker):
+        return None
+    return {
+        "roller_centre_mm": (f.roller_centre * 1e3).tolist(),
+        "tip_centre_mm": (f.tip_centre * 1e3).tolist(),
+        "rocker_ratio": f.rocker_ratio,
     }
 
 
