@@ -8,13 +8,11 @@ import pytest
 from camchain.config.base import ConfigError
 from camchain.config.drive import load_drive
 from camchain.drive import compile_drive, static_preload
-from camchain.drive.cases import TW550_DRIVE_TOML, tw550_drive, two_sprocket_drive
+from camchain.drive.cases import tw550_drive, tw550_drive_data, two_sprocket_drive
 
 
 def _tw550_data():
-    import tomllib
-
-    return tomllib.loads(TW550_DRIVE_TOML)
+    return tw550_drive_data()
 
 
 def test_tw550_drive_validates_in_si():
@@ -173,15 +171,12 @@ def test_regression_static_preload_does_not_turn_the_crank():
 
 def _mirrored_tw550():
     """The tw550 drive mirrored about the y axis, turning counter-clockwise."""
-    import tomllib
-
-    from camchain.drive.cases import TW550_DRIVE_TOML
 
     def mirror(p):
         x = p[0].strip()
         return [x[1:] if x.startswith("-") else "-" + x, p[1]]
 
-    d = tomllib.loads(TW550_DRIVE_TOML)
+    d = tw550_drive_data()
     d["crank_rotation"] = "ccw"
     for s in d["sprockets"]:
         s["centre"] = mirror(s["centre"])
