@@ -1,5 +1,6 @@
 """Bad input gives one clear message and exit status 2; good input round-trips."""
 
+import math
 import subprocess
 import sys
 
@@ -196,6 +197,8 @@ def test_quantity_grammar_reads_quantities(text, dimension, si):
         ("8000 1/min", "speed", ["ambiguous speed"]),
         ("45 N", "stiffness", ["wrong unit", "[mass] / [time] ** 2", "45 N/mm"]),
         ("110 mm", "angle", ["not an angle"]),
+        ("1 deg deg", "angle", ["not an angle", "one angle unit"]),
+        ("6000 rpm deg", "speed", ["ambiguous speed"]),
         ("1" * 300 + " mm", "length", ["at most 100 characters"]),
         ("__import__('os') mm", "length", ["cannot read"]),
     ],
@@ -210,6 +213,12 @@ def test_quantity_grammar_refuses_expressions_and_nonsense(text, dimension, word
     assert text not in message or len(text) < 12  # the caller shows the value, shortened
     for w in words:
         assert w in message, (w, message)
+
+
+def test_rpm_is_read_in_capitals_as_engineers_write_it():
+    from camchain.config.units import to_si
+
+    assert to_si("6000 RPM", "speed") == to_si("6000 rpm", "speed") == 200 * math.pi
 
 
 def test_power_tower_is_refused_at_once():

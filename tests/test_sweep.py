@@ -163,6 +163,26 @@ def test_bad_vary_exits_2_naming_it_before_any_case_runs(tmp_path, capsys, vary,
     assert not out.exists()  # nothing ran, nothing written
 
 
+@pytest.mark.parametrize(
+    "config_revs, flag, names",
+    [
+        (1.0, ["--revs", "0.5"], ["--revs = 0.5", "at least 1 crank revolution"]),
+        (0.5, [], ["drive.run.crank_revs = 0.5", "at least 1 crank revolution"]),
+    ],
+)
+def test_less_than_one_turn_per_case_is_refused_before_any_case_runs(
+    tmp_path, capsys, config_revs, flag, names
+):
+    out = tmp_path / "out"
+    engine = write_tiny_engine(tmp_path, revs=config_revs)
+    status = main(["sweep", str(engine), *flag, "--workers", "1", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2 and "Traceback" not in err
+    for name in names:
+        assert name in err
+    assert not out.exists()
+
+
 def test_bad_workers_and_a_resume_into_another_sweep_are_refused(tmp_path, capsys):
     from camchain.studies.sweep_grid import build_grid
     from camchain.studies.sweep_store import SweepStore

@@ -18,6 +18,7 @@ RESULT = "result"
 
 def start(args, rpms: list[float] | None, vary: list[str]):
     """Grid and source of a sweep (bad input raises ConfigError before any case runs)."""
+    from camchain.config.base import ConfigError
     from camchain.studies.sweep_grid import build_grid, read_source
 
     source, cfg = read_source(args.config)
@@ -25,6 +26,13 @@ def start(args, rpms: list[float] | None, vary: list[str]):
     if rpms is None:
         rpms = [run.crank_speed * 60 / (2 * 3.141592653589793)]
     revs = run.crank_revs if args.revs is None else args.revs
+    if revs < 1:
+        # Every case's figures are per whole crank turn; refuse before any case runs.
+        where = "drive.run.crank_revs" if args.revs is None else "--revs"
+        raise ConfigError(
+            f"{where} = {revs:g}: a sweep case needs at least 1 crank revolution "
+            f"(its peak figures are per whole turn)"
+        )
     return build_grid(cfg, vary, rpms), source, revs
 
 

@@ -45,8 +45,11 @@ DIMENSIONS: dict[str, tuple[str, str, float]] = {
 
 @cache
 def registry() -> pint.UnitRegistry:
-    """The one unit registry of the package."""
-    return pint.UnitRegistry()
+    """The one unit registry of the package. Unit names are case-sensitive (mPa is
+    not MPa); "RPM", as engine engineers write it, is the one alias added."""
+    ureg = pint.UnitRegistry()
+    ureg.define("RPM = revolution / minute")
+    return ureg
 
 
 class UnitError(ValueError):
@@ -143,11 +146,13 @@ def _factor(unit_text: str, dimension: str, target: str | None = None) -> float:
     q = ureg.Quantity(1.0, unit)
     if unit == ureg.dimensionless or q.unitless:
         raise UnitError(f"missing unit: {what} needs a unit, for example '{example}'")
-    if dimension == "speed" and not any(
-        word in str(q.units) for word in ("revolution", "radian", "degree", "turn")
-    ):
-        # pint counts radians as dimensionless, so "1/min" would silently mean rad/min.
+    # pint counts radians as dimensionless, so "1/min" would silently mean rad/min
+    # and "1 deg deg" an angle: an angle or a speed has exactly one angle unit.
+    angle_power = q.to_root_units().units._units.get("radian", 0)
+    if dimension == "speed" and angle_power != 1:
         raise UnitError("ambiguous speed: give a rotation unit such as rpm, turn/s or rad/s")
+    if dimension == "angle" and angle_power != 1:
+        raise UnitError(f"wrong unit: not an angle (one angle unit, e.g. '{example}')")
     if dimension == "angle":
         if not q.dimensionless:
             raise UnitError(f"wrong unit: not an angle (use e.g. '{example}')")
