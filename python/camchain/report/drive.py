@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from camchain.report.page.display import shown
 from camchain.report.plots import _pyplot, save
 
 RPM = 60.0 / (2.0 * np.pi)
@@ -53,20 +54,25 @@ def summary_table(stats: dict, ds: xr.Dataset) -> str:
 def drive_plot(ds: xr.Dataset, path: Path, joint: int = 0) -> Path:
     """Tension of one tracked joint, tensioner force and travel, sprocket speeds."""
     plt = _pyplot()
-    t_ms = ds["time"].values * 1e3
+    t, t_unit = shown(ds["time"].values, ds["time"].attrs.get("units", "s"))
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    axes[0].plot(t_ms, ds["tension"].sel(joint=joint), lw=0.8)
-    axes[0].set_ylabel(f"tension, joint {joint} [N]")
+    axes[0].plot(t, ds["tension"].sel(joint=joint), lw=0.8)
+    axes[0].set_ylabel(f"tension, joint {joint} [{ds['tension'].attrs['units']}]")
     if ds.sizes.get("tensioner", 0):
-        axes[1].plot(t_ms, ds["plunger_force"].isel(tensioner=0), lw=0.8, label="force")
+        force = ds["plunger_force"].isel(tensioner=0)
+        axes[1].plot(t, force, lw=0.8, label="force")
+        travel = ds["plunger_displacement"].isel(tensioner=0)
+        x, x_unit = shown(travel.values, travel.attrs["units"])
         twin = axes[1].twinx()
-        twin.plot(t_ms, ds["plunger_displacement"].isel(tensioner=0) * 1e3, "C1", lw=0.8)
-        twin.set_ylabel("plunger travel [mm]", color="C1")
-    axes[1].set_ylabel("tensioner force [N]")
+        twin.plot(t, x, "C1", lw=0.8)
+        twin.set_ylabel(f"plunger travel [{x_unit}]", color="C1")
+        axes[1].set_ylabel(f"tensioner force [{force.attrs['units']}]")
+    speed = ds["sprocket_speed"]
     for s in ds["sprocket"].values:
-        axes[2].plot(t_ms, ds["sprocket_speed"].sel(sprocket=s) * RPM, lw=0.8, label=str(s))
-    axes[2].set_ylabel("sprocket speed [rpm]")
-    axes[2].set_xlabel("time [ms]")
+        w, w_unit = shown(speed.sel(sprocket=s).values, speed.attrs["units"])
+        axes[2].plot(t, w, lw=0.8, label=str(s))
+        axes[2].set_ylabel(f"sprocket speed [{w_unit}]")
+    axes[2].set_xlabel(f"time [{t_unit}]")
     axes[2].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)

@@ -10,9 +10,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from camchain.report.page.display import shown
 from camchain.report.plots import _pyplot, save
-
-RPM = 60.0 / (2.0 * np.pi)
 
 
 def crank_angle_deg(ds: xr.Dataset, driver: int) -> np.ndarray:
@@ -47,30 +46,37 @@ def drive_cycle_plot(
     fig, axes = plt.subplots(4, 1, figsize=(9, 11))
     ax = axes[0]
     cams = [s for i, s in enumerate(ds["sprocket"].values) if i != driver]
+    torque = ds["load_torque"]
     for s in cams:
-        ax.plot(angle, ds["load_torque"].sel(sprocket=s), lw=0.8, label=f"{s} camshaft")
-    ax.set(xlabel="crank angle [deg]", ylabel="camshaft torque [N m]")
+        ax.plot(angle, torque.sel(sprocket=s), lw=0.8, label=f"{s} camshaft")
+    ax.set(xlabel="crank angle [deg]", ylabel=f"camshaft torque [{torque.attrs['units']}]")
     ax.legend(fontsize=8, loc="upper right")
 
     ax = axes[1]
     if ds.sizes.get("tensioner", 0):
-        ax.plot(angle, ds["plunger_force"].isel(tensioner=0), "C0", lw=0.8)
+        force = ds["plunger_force"].isel(tensioner=0)
+        ax.plot(angle, force, "C0", lw=0.8)
+        ax.set_ylabel(f"tensioner force [{force.attrs['units']}]", color="C0")
+        travel = ds["plunger_displacement"].isel(tensioner=0)
+        x, x_unit = shown(travel.values, travel.attrs["units"])
         twin = ax.twinx()
-        x = ds["plunger_displacement"].isel(tensioner=0).values * 1e3
         twin.plot(angle, x, "C1", lw=0.8)
-        twin.set_ylabel("plunger displacement [mm]", color="C1")
+        twin.set_ylabel(f"plunger displacement [{x_unit}]", color="C1")
     ax.set(xlabel="crank angle [deg]")
-    ax.set_ylabel("tensioner force [N]", color="C0")
 
     ax = axes[2]
+    speed = ds["sprocket_speed"]
     for s in cams:
-        ax.plot(angle, ds["sprocket_speed"].sel(sprocket=s) * RPM, lw=0.8, label=str(s))
-    ax.set(xlabel="crank angle [deg]", ylabel="cam sprocket speed [rpm]")
+        w, w_unit = shown(speed.sel(sprocket=s).values, speed.attrs["units"])
+        ax.plot(angle, w, lw=0.8, label=str(s))
+        ax.set(ylabel=f"cam sprocket speed [{w_unit}]")
+    ax.set(xlabel="crank angle [deg]")
     ax.legend(fontsize=8, loc="upper right")
 
     ax = axes[3]
     pos = link_position(ds, driver_teeth, joint)
     tension = ds["tension"].sel(joint=joint).values
+    tension_unit = ds["tension"].attrs["units"]
     region = where[:, joint]
     order = list(dict.fromkeys(region))
     for k, name in enumerate(order):
@@ -89,7 +95,7 @@ def drive_cycle_plot(
     ax.set(
         xlim=(0, ds.sizes["joint"]),
         xlabel=f"position of joint {joint} along the path [link pitches from the crank exit]",
-        ylabel="link tension [N]",
+        ylabel=f"link tension [{tension_unit}]",
     )
     for a in axes:
         a.grid(alpha=0.3)
