@@ -1,20 +1,27 @@
-"""Convergence of the headline chain figures under step halving, shown over
-an ensemble of perturbed runs (runs are chaotic: one pair proves nothing).
+"""Convergence of the headline chain figures with the step, shown over
+ensembles of perturbed runs (runs are chaotic: one pair proves nothing).
 
 tw550 with its cam loads at one crank speed; each run records `revs` crank
 turns after two turns of settling. Run k of an ensemble has its crank speed
-raised by k x 0.01 % (no systematic effect, a different chaotic history). For the
-default step and half of it: per-span RMS tension and the converging peak
-figure (mean of per-revolution maxima) as ensemble mean and standard error,
-and their change when the step halves with its standard error. The single
-largest tension of a run is shown for contrast. Not a test: nothing is
-asserted. Process CPU time per run is printed; last line
-``peak_change_sigma=X`` (the largest |change| / SE of the span peaks).
+raised by k x 0.01 % (no systematic effect, a different chaotic history; a
+nudge of the step itself would be undone by fitting the step to the sample
+interval). For each step safety: per-span RMS tension and the converging peak
+figure (mean of per-revolution maxima) as ensemble mean and standard error;
+then, for every safety whose half is in the list (and against the finest
+one), the change with its 95 % confidence interval and the equivalence verdict against the
+tolerances of the replicate test (camchain.drive.statistics.equivalence;
+1 % RMS, 2 % peak). The single largest tension of a run is shown for
+contrast. Not a test: nothing is asserted. Process CPU time per run is
+printed; last line ``worst_peak_ci_percent=X`` (the largest |end| of a span
+peak's confidence interval over the halvings).
 
     .venv/bin/python benchmarks/peak_convergence.py [--rpm 6000] [--runs 6] [--revs 16]
-        [--tensioner hydraulic|spring] [--scale 0.5]
+        [--safety 0.5,0.25] [--tensioner hydraulic|spring]
+        [--physics frictionless|elastic|frictionless-elastic] [--sample-interval 20e-6]
 
-``--scale`` multiplies the default step safety (0.5: compare 0.25 with 0.125).
+``--physics`` switches off joint and contact friction, or Hunt-Crossley
+contact damping (restitution 1), to find which part of the model moves with
+the step.
 """
 
 from __future__ import annotations
@@ -26,30 +33,51 @@ import numpy as np
 
 from camchain.drive import compile_engine_drive, simulate
 from camchain.drive.headline import span_figures
-from camchain.drive.statistics import difference, mean_and_se
+from camchain.drive.statistics import equivalence, mean_and_se
 from camchain.engine import compile_engine, parse_config, read_config_text
 
+#: Tolerances of the replicate test (tests/test_drive_step_convergence.py).
+TOLERANCE = {"rms_N": 0.01, "peak_N": 0.02}
 
-def engine(tensioner: str):
-    """tw550 with its tensioner of this kind (the [oil] table unused for 'spring')."""
+#: Text edits of tw550.toml per --physics variant: (old, new, expected count).
+PHYSICS = {
+    "frictionless": [("friction = 0.1", "friction = 0.0", 3)],
+    "elastic": [("restitution = 0.8", "restitution = 1.0", 2)],
+}
+PHYSICS["frictionless-elastic"] = PHYSICS["frictionless"] + PHYSICS["elastic"]
+
+
+def engine(tensioner: str, physics: str | None):
+    """tw550 with its tensioner of this kind (the [oil] table unused for
+    'spring') and the physics variant."""
     text = read_config_text("tw550")[0].replace('kind = "hydraulic"', f'kind = "{tensioner}"')
+    for old, new, count in PHYSICS.get(physics, []):
+        # "pin_friction = 0.1" matches the friction edit too: three in all.
+        if text.count(old) != count:
+            raise SystemExit(f"tw550.toml has {text.count(old)} x '{old}', expected {count}")
+        text = text.replace(old, new)
     return compile_engine(parse_config(text, "tw550"), None, "tw550")
 
 
-def ensemble(model, rpm: float, runs: int, revs: float, safety: float) -> list[dict]:
+def ensemble(model, rpm, runs, revs, safety, interval) -> list[dict]:
     out = []
     for k in range(runs):
         start = time.process_time()
-        speed = rpm * (1 + 1e-4 * k)
         ds = simulate(
-            model, rpm=speed, crank_revs=revs, settle_time=120 / rpm, safety=safety, progress=False
+            model,
+            rpm=rpm * (1 + 1e-4 * k),
+            crank_revs=revs,
+            settle_time=120 / rpm,
+            safety=safety,
+            sample_interval=interval,
+            progress=False,
         )
         figures = span_figures(ds, model)
         figures["largest"] = {"peak_N": float(ds["tension"].max()), "rms_N": np.nan}
         out.append(figures)
         print(
-            f"  run {k} safety {safety}: {time.process_time() - start:.1f} s CPU, "
-            f"status {ds.attrs['status']}",
+            f"  run {k} safety {safety:g} (dt {ds.attrs['dt'] * 1e6:.4g} us): "
+            f"{time.process_time() - start:.1f} s CPU, status {ds.attrs['status']}",
             flush=True,
         )
     return out
@@ -60,34 +88,51 @@ def main() -> None:
     p.add_argument("--rpm", type=float, default=6000.0)
     p.add_argument("--runs", type=int, default=6)
     p.add_argument("--revs", type=float, default=16.0)
+    p.add_argument("--safety", default=None, help="comma list (default: the default and half)")
     p.add_argument("--tensioner", choices=("hydraulic", "spring"), default="hydraulic")
-    p.add_argument("--scale", type=float, default=1.0)
+    p.add_argument("--physics", choices=sorted(PHYSICS), default=None)
+    p.add_argument("--sample-interval", type=float, default=None, help="[s]")
     args = p.parse_args()
-    model = compile_engine_drive(engine(args.tensioner))
-    safety = model.config.run.step_safety * args.scale
-    coarse = ensemble(model, args.rpm, args.runs, args.revs, safety)
-    fine = ensemble(model, args.rpm, args.runs, args.revs, safety / 2)
-    print(
-        f"tw550 ({args.tensioner} tensioner) at {args.rpm:.0f} rpm, {args.runs} runs of "
-        f"{args.revs:g} crank turns, step safety {safety} and {safety / 2}:"
+    model = compile_engine_drive(engine(args.tensioner, args.physics))
+    default = model.config.run.step_safety
+    safeties = (
+        [float(s) for s in args.safety.split(",")] if args.safety else [default, default / 2]
     )
-    print(f"{'span':<10}{'figure':<8}{'dt':>18}{'dt/2':>18}{'change':>18}{'sigma':>7}")
-    worst = 0.0
-    for span in coarse[0]:
+    results = {
+        s: ensemble(model, args.rpm, args.runs, args.revs, s, args.sample_interval)
+        for s in safeties
+    }
+    print(
+        f"tw550 ({args.tensioner} tensioner, {args.physics or 'full'} physics) at "
+        f"{args.rpm:.0f} rpm, {args.runs} runs of {args.revs:g} crank turns; "
+        "ensemble mean +- SE [N]:"
+    )
+    spans = list(results[safeties[0]][0])
+    print(f"{'span':<10}{'figure':<8}" + "".join(f"{'safety ' + format(s, 'g'):>20}" for s in safeties))
+    for span in spans:
         for key, label in (("rms_N", "RMS"), ("peak_N", "peak")):
-            a = mean_and_se([r[span][key] for r in coarse])
-            b = mean_and_se([r[span][key] for r in fine])
-            if not np.isfinite(a.mean):
-                continue
-            d, se = difference(a, b)
-            sigma = abs(d) / se if se > 0 else np.inf
-            if key == "peak_N" and span != "largest":
-                worst = max(worst, sigma)
-            print(
-                f"{span:<10}{label:<8}{a.mean:10.1f} +-{a.se:5.1f}{b.mean:10.1f} +-{b.se:5.1f}"
-                f"{d:+10.1f} +-{se:5.1f}{sigma:7.2f}"
-            )
-    print(f"peak_change_sigma={worst:.2f}")
+            est = [mean_and_se([r[span][key] for r in results[s]]) for s in safeties]
+            if np.isfinite(est[0].mean):
+                cells = "".join(f"{e.mean:12.1f} +-{e.se:5.1f}" for e in est)
+                print(f"{span:<10}{label:<8}{cells}")
+    worst = 0.0
+    finest = min(safeties)
+    pairs = [(s, h) for s in safeties for h in safeties if abs(h - s / 2) < 1e-12]
+    pairs += [(s, finest) for s in safeties if s != finest and (s, finest) not in pairs]
+    for s, half in pairs:
+        print(f"safety {s:g} -> {half:g}: change (b - a) / a, 95 % CI, equivalence")
+        for span in spans:
+            for key, label in (("rms_N", "RMS"), ("peak_N", "peak")):
+                a = mean_and_se([r[span][key] for r in results[s]])
+                b = mean_and_se([r[span][key] for r in results[half]])
+                if not np.isfinite(a.mean):
+                    continue
+                tolerance = TOLERANCE[key] if span != "largest" else 0.05
+                e = equivalence(a, b, tolerance)
+                if key == "peak_N" and span != "largest":
+                    worst = max(worst, abs(e.low), abs(e.high))
+                print(f"  {span:<10}{label:<6}{e}")
+    print(f"worst_peak_ci_percent={100 * worst:.2f}")
 
 
 if __name__ == "__main__":

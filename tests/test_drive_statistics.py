@@ -7,6 +7,7 @@ import pytest
 
 from camchain.drive.statistics import (
     difference,
+    equivalence,
     masked,
     mean_and_se,
     mean_of_revolution_maxima,
@@ -47,3 +48,43 @@ def test_mean_and_se_is_the_sample_mean_and_std_over_root_n():
 def test_a_period_that_is_not_positive_is_refused():
     with pytest.raises(ValueError, match="period"):
         per_revolution_maxima([1.0, 2.0], [0.0, 1.0], 0.0)
+
+
+def _ensemble(mean, spread, n, seed):
+    rng = np.random.default_rng(seed)
+    return mean_and_se(mean + spread * rng.standard_normal(n))
+
+
+def test_equivalence_holds_only_when_the_whole_interval_is_inside_the_tolerance():
+    a = mean_and_se([100.0, 101.0, 99.0, 100.5, 99.5, 100.0])
+    b = mean_and_se([100.4, 101.4, 99.4, 100.9, 99.9, 100.4])
+    e = equivalence(a, b, 0.02)
+    assert e.change == pytest.approx(0.004)
+    # Welch: equal spreads and sizes give 2 (n - 1) = 10 degrees of freedom.
+    from scipy.stats import t
+
+    half = t.ppf(0.975, 10) * math.hypot(a.se, b.se) / 100.0
+    assert (e.low, e.high) == pytest.approx((0.004 - half, 0.004 + half))
+    assert e.holds
+    assert not equivalence(a, b, 0.99 * e.high).holds
+
+
+def test_equivalence_fails_a_small_noisy_ensemble_that_2_se_would_accept():
+    # Same mean, but 2 runs of 3 % scatter: 'difference within 2 SE' passes,
+    # the equivalence test at 1 % does not (its interval is wide).
+    a, b = mean_and_se([97.0, 103.0]), mean_and_se([103.0, 97.0])
+    d, se = difference(a, b)
+    assert abs(d) <= 2 * se
+    assert not equivalence(a, b, 0.01).holds
+
+
+def test_equivalence_rejects_a_bias_of_the_tolerance_and_accepts_none():
+    for seed in range(20):
+        a = _ensemble(100.0, 0.5, 6, seed)
+        assert equivalence(a, _ensemble(100.0, 0.5, 6, seed + 100), 0.02).holds
+        assert not equivalence(a, _ensemble(102.5, 0.5, 6, seed + 100), 0.02).holds
+
+
+def test_equivalence_needs_two_runs_each():
+    with pytest.raises(ValueError, match="2 runs"):
+        equivalence(mean_and_se([1.0]), mean_and_se([1.0, 2.0]), 0.01)

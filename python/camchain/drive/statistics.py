@@ -6,7 +6,9 @@ peak figure used instead is the *mean of per-revolution maxima*: in every
 whole crank revolution, the largest tension any joint in the span carries;
 averaged over the revolutions, with its standard error. A convergence claim
 compares these over an ensemble of perturbed runs (mean and standard error),
-never one pair.
+never one pair, and is an equivalence test (`equivalence`): the confidence
+interval of the difference lies inside a stated tolerance. ("No difference
+detected" would pass any small, noisy ensemble.)
 """
 
 from __future__ import annotations
@@ -88,3 +90,48 @@ def rms(values) -> float:
 def difference(a: Estimate, b: Estimate) -> tuple[float, float]:
     """b - a and its standard error (independent ensembles)."""
     return b.mean - a.mean, math.hypot(a.se, b.se)
+
+
+@dataclass(frozen=True)
+class Equivalence:
+    """Relative difference (b - a) / a of two ensemble means, its confidence
+    interval and the tolerance it was held to."""
+
+    change: float
+    low: float
+    high: float
+    tolerance: float
+
+    @property
+    def holds(self) -> bool:
+        """The whole confidence interval lies within +-tolerance."""
+        return -self.tolerance <= self.low and self.high <= self.tolerance
+
+    def __str__(self) -> str:
+        verdict = "within" if self.holds else "NOT within"
+        return (
+            f"{100 * self.change:+.2f} % (CI {100 * self.low:+.2f} .. {100 * self.high:+.2f} %) "
+            f"{verdict} +-{100 * self.tolerance:g} %"
+        )
+
+
+def equivalence(a: Estimate, b: Estimate, tolerance: float, confidence: float = 0.95) -> Equivalence:
+    """Equivalence test of two independent ensembles: is b within a relative
+    `tolerance` of a? The `confidence` interval of (b - a) / a is the mean
+    difference +- t SE, t the Student quantile for the Welch-Satterthwaite
+    degrees of freedom (with 4-6 runs t is 2.3-2.6, not 2); it holds if the
+    interval lies inside +-tolerance. Unlike 'difference within 2 SE', a
+    small or noisy ensemble fails it: its interval is wide."""
+    from scipy.stats import t as student
+
+    if not (a.n > 1 and b.n > 1 and a.mean != 0 and 0 < tolerance):
+        raise ValueError(
+            f"equivalence needs two ensembles of >= 2 runs, a non-zero reference and "
+            f"tolerance > 0 (got n = {a.n}, {b.n}, reference {a.mean}, tolerance {tolerance})"
+        )
+    d, se = difference(a, b)
+    va, vb = a.se**2, b.se**2
+    dof = (va + vb) ** 2 / (va**2 / (a.n - 1) + vb**2 / (b.n - 1)) if va + vb > 0 else math.inf
+    half = float(student.ppf(0.5 + confidence / 2, dof)) * se
+    scale = abs(a.mean)
+    return Equivalence(d / scale, (d - half) / scale, (d + half) / scale, tolerance)
