@@ -8,8 +8,9 @@ nudge of the step itself would be undone by fitting the step to the sample
 interval). For each step safety: per-span RMS tension and the converging peak
 figure (mean of per-revolution maxima) as ensemble mean and standard error;
 then, for every safety whose half is in the list (and against the finest
-one), the change with its 95 % confidence interval and the equivalence verdict against the
-tolerances of the replicate test (camchain.drive.statistics.equivalence;
+one), the change with its 95 % confidence interval (paired by run: run k of
+every ensemble has the same crank speed) and the equivalence verdict against
+the tolerances of the replicate test (camchain.drive.statistics.equivalence;
 1 % RMS, 2 % peak). The single largest tension of a run is shown for
 contrast. Not a test: nothing is asserted. Process CPU time per run is
 printed; last line ``worst_peak_ci_percent=X`` (the largest |end| of a span
@@ -18,6 +19,7 @@ peak's confidence interval over the halvings).
     .venv/bin/python benchmarks/peak_convergence.py [--rpm 6000] [--runs 6] [--revs 16]
         [--safety 0.5,0.25] [--tensioner hydraulic|spring]
         [--physics frictionless|elastic|frictionless-elastic] [--sample-interval 20e-6]
+        [--save runs.json]
 
 ``--physics`` switches off joint and contact friction, or Hunt-Crossley
 contact damping (restitution 1), to find which part of the model moves with
@@ -27,6 +29,7 @@ the step.
 from __future__ import annotations
 
 import argparse
+import json
 import time
 
 import numpy as np
@@ -92,23 +95,26 @@ def main() -> None:
     p.add_argument("--tensioner", choices=("hydraulic", "spring"), default="hydraulic")
     p.add_argument("--physics", choices=sorted(PHYSICS), default=None)
     p.add_argument("--sample-interval", type=float, default=None, help="[s]")
+    p.add_argument("--save", default=None, help="write the per-run figures to this JSON file")
     args = p.parse_args()
     model = compile_engine_drive(engine(args.tensioner, args.physics))
     default = model.config.run.step_safety
-    safeties = (
-        [float(s) for s in args.safety.split(",")] if args.safety else [default, default / 2]
-    )
+    safeties = [float(s) for s in args.safety.split(",")] if args.safety else [default, default / 2]
     results = {
         s: ensemble(model, args.rpm, args.runs, args.revs, s, args.sample_interval)
         for s in safeties
     }
+    if args.save:
+        with open(args.save, "w") as f:
+            json.dump({str(s): r for s, r in results.items()}, f)
     print(
         f"tw550 ({args.tensioner} tensioner, {args.physics or 'full'} physics) at "
         f"{args.rpm:.0f} rpm, {args.runs} runs of {args.revs:g} crank turns; "
         "ensemble mean +- SE [N]:"
     )
     spans = list(results[safeties[0]][0])
-    print(f"{'span':<10}{'figure':<8}" + "".join(f"{'safety ' + format(s, 'g'):>20}" for s in safeties))
+    header = "".join(f"{'safety ' + format(s, 'g'):>20}" for s in safeties)
+    print(f"{'span':<10}{'figure':<8}{header}")
     for span in spans:
         for key, label in (("rms_N", "RMS"), ("peak_N", "peak")):
             est = [mean_and_se([r[span][key] for r in results[s]]) for s in safeties]
@@ -123,12 +129,12 @@ def main() -> None:
         print(f"safety {s:g} -> {half:g}: change (b - a) / a, 95 % CI, equivalence")
         for span in spans:
             for key, label in (("rms_N", "RMS"), ("peak_N", "peak")):
-                a = mean_and_se([r[span][key] for r in results[s]])
-                b = mean_and_se([r[span][key] for r in results[half]])
-                if not np.isfinite(a.mean):
+                a = [r[span][key] for r in results[s]]
+                if not np.isfinite(a).all():
                     continue
                 tolerance = TOLERANCE[key] if span != "largest" else 0.05
-                e = equivalence(a, b, tolerance)
+                # Run k of both ensembles has the same crank speed: paired.
+                e = equivalence(a, [r[span][key] for r in results[half]], tolerance, paired=True)
                 if key == "peak_N" and span != "largest":
                     worst = max(worst, abs(e.low), abs(e.high))
                 print(f"  {span:<10}{label:<6}{e}")

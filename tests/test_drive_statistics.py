@@ -50,41 +50,53 @@ def test_a_period_that_is_not_positive_is_refused():
         per_revolution_maxima([1.0, 2.0], [0.0, 1.0], 0.0)
 
 
-def _ensemble(mean, spread, n, seed):
-    rng = np.random.default_rng(seed)
-    return mean_and_se(mean + spread * rng.standard_normal(n))
-
-
 def test_equivalence_holds_only_when_the_whole_interval_is_inside_the_tolerance():
-    a = mean_and_se([100.0, 101.0, 99.0, 100.5, 99.5, 100.0])
-    b = mean_and_se([100.4, 101.4, 99.4, 100.9, 99.9, 100.4])
+    a = [100.0, 101.0, 99.0, 100.5, 99.5, 100.0]
+    b = [x + 0.4 for x in a[::-1]]
     e = equivalence(a, b, 0.02)
     assert e.change == pytest.approx(0.004)
     # Welch: equal spreads and sizes give 2 (n - 1) = 10 degrees of freedom.
     from scipy.stats import t
 
-    half = t.ppf(0.975, 10) * math.hypot(a.se, b.se) / 100.0
+    se = math.hypot(mean_and_se(a).se, mean_and_se(b).se)
+    half = t.ppf(0.975, 10) * se / 100.0
     assert (e.low, e.high) == pytest.approx((0.004 - half, 0.004 + half))
     assert e.holds
     assert not equivalence(a, b, 0.99 * e.high).holds
 
 
+def test_paired_equivalence_cancels_what_each_pair_shares():
+    # Each pair shares a large offset: unpaired, the spread of the offsets
+    # hides a 0.5 % change; paired, the differences show it to +-0.03 %.
+    offset = np.array([-8.0, 5.0, -3.0, 9.0, 0.0, -4.0])
+    a = 100.0 + offset
+    b = 100.5 + offset + np.array([0.02, -0.03, 0.01, 0.0, -0.01, 0.02])
+    assert not equivalence(a, b, 0.01).holds
+    e = equivalence(a, b, 0.01, paired=True)
+    assert e.holds and e.change == pytest.approx(0.005, abs=2e-4)
+    assert e.high - e.low < 1e-3
+    with pytest.raises(ValueError, match="differ in size"):
+        equivalence(a, b[:5], 0.01, paired=True)
+
+
 def test_equivalence_fails_a_small_noisy_ensemble_that_2_se_would_accept():
     # Same mean, but 2 runs of 3 % scatter: 'difference within 2 SE' passes,
     # the equivalence test at 1 % does not (its interval is wide).
-    a, b = mean_and_se([97.0, 103.0]), mean_and_se([103.0, 97.0])
-    d, se = difference(a, b)
+    a, b = [97.0, 103.0], [103.0, 97.0]
+    d, se = difference(mean_and_se(a), mean_and_se(b))
     assert abs(d) <= 2 * se
     assert not equivalence(a, b, 0.01).holds
 
 
 def test_equivalence_rejects_a_bias_of_the_tolerance_and_accepts_none():
-    for seed in range(20):
-        a = _ensemble(100.0, 0.5, 6, seed)
-        assert equivalence(a, _ensemble(100.0, 0.5, 6, seed + 100), 0.02).holds
-        assert not equivalence(a, _ensemble(102.5, 0.5, 6, seed + 100), 0.02).holds
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        a = 100.0 + 0.5 * rng.standard_normal(6)
+        noise = 0.5 * rng.standard_normal(6)
+        assert equivalence(a, 100.0 + noise, 0.02).holds
+        assert not equivalence(a, 102.5 + noise, 0.02).holds
 
 
 def test_equivalence_needs_two_runs_each():
     with pytest.raises(ValueError, match="2 runs"):
-        equivalence(mean_and_se([1.0]), mean_and_se([1.0, 2.0]), 0.01)
+        equivalence([1.0], [1.0, 2.0], 0.01)

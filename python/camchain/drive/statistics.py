@@ -115,23 +115,38 @@ class Equivalence:
         )
 
 
-def equivalence(a: Estimate, b: Estimate, tolerance: float, confidence: float = 0.95) -> Equivalence:
-    """Equivalence test of two independent ensembles: is b within a relative
-    `tolerance` of a? The `confidence` interval of (b - a) / a is the mean
-    difference +- t SE, t the Student quantile for the Welch-Satterthwaite
-    degrees of freedom (with 4-6 runs t is 2.3-2.6, not 2); it holds if the
-    interval lies inside +-tolerance. Unlike 'difference within 2 SE', a
-    small or noisy ensemble fails it: its interval is wide."""
+def equivalence(
+    reference, other, tolerance: float, paired: bool = False, confidence: float = 0.95
+) -> Equivalence:
+    """Equivalence test of two ensembles of per-run values: is the mean of
+    `other` within a relative `tolerance` of the mean of `reference`? The
+    `confidence` interval of (mean b - mean a) / mean a is the difference +- t SE,
+    t the Student quantile (with 4-6 runs 2.3-2.6, not 2); it holds if the
+    interval lies inside +-tolerance. Unlike 'difference within 2 SE', a small
+    or noisy ensemble fails: its interval is wide.
+
+    `paired`: run k of both ensembles shares its perturbation (e.g. the same
+    crank speed at two steps), so the per-pair differences are used and what
+    the pair shares cancels; otherwise the ensembles are independent (Welch:
+    SE from both, Welch-Satterthwaite degrees of freedom)."""
     from scipy.stats import t as student
 
-    if not (a.n > 1 and b.n > 1 and a.mean != 0 and 0 < tolerance):
+    a, b = mean_and_se(reference), mean_and_se(other)
+    if not (a.n > 1 and b.n > 1 and a.mean != 0 and tolerance > 0):
         raise ValueError(
             f"equivalence needs two ensembles of >= 2 runs, a non-zero reference and "
             f"tolerance > 0 (got n = {a.n}, {b.n}, reference {a.mean}, tolerance {tolerance})"
         )
-    d, se = difference(a, b)
-    va, vb = a.se**2, b.se**2
-    dof = (va + vb) ** 2 / (va**2 / (a.n - 1) + vb**2 / (b.n - 1)) if va + vb > 0 else math.inf
+    if paired:
+        ra, rb = np.asarray(reference, dtype=float), np.asarray(other, dtype=float)
+        if ra.shape != rb.shape:
+            raise ValueError(f"paired ensembles differ in size: {ra.shape} and {rb.shape}")
+        pairs = mean_and_se(rb - ra)
+        d, se, dof = pairs.mean, pairs.se, pairs.n - 1
+    else:
+        d, se = difference(a, b)
+        va, vb = a.se**2, b.se**2
+        dof = (va + vb) ** 2 / (va**2 / (a.n - 1) + vb**2 / (b.n - 1)) if se > 0 else math.inf
     half = float(student.ppf(0.5 + confidence / 2, dof)) * se
     scale = abs(a.mean)
     return Equivalence(d / scale, (d - half) / scale, (d + half) / scale, tolerance)
