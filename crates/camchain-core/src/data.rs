@@ -49,6 +49,22 @@ pub struct Pins {
     pub rear_v: Vec<[f64; 2]>,
 }
 
+/// What a pin joint adds to its two links (bushing stage): force x, y and
+/// torque on the rear pin of the link ahead, and the negated reaction on the
+/// front pin of the link behind; -0.0 for a term that does not exist.
+#[derive(Clone, Copy, Debug)]
+pub struct JointTerms {
+    pub rear: [f64; 3],
+    pub front: [f64; 3],
+}
+
+impl JointTerms {
+    pub const NONE: JointTerms = JointTerms {
+        rear: [-0.0; 3],
+        front: [-0.0; 3],
+    };
+}
+
 /// Where a contact is, for the divergence diagnostic: (kind, body, link).
 pub const WHERE_TOOTH: u8 = 1;
 pub const WHERE_GUIDE: u8 = 2;
@@ -101,6 +117,12 @@ pub struct Data {
 
     /// Radial bushing force of joint j (between link j-1 and link j) [N].
     pub tension: Vec<f64>,
+    /// Per joint, its radial terms and its turning torque on the link ahead
+    /// and (negated) on the link behind: scratch of the bushing stage.
+    pub joint_terms: Vec<JointTerms>,
+    /// Per joint: pin offset length and direction `[r, ux, uy]` (bushing stage).
+    pub joint_axis: Vec<[f64; 3]>,
+    pub joint_turn: Vec<[f64; 2]>,
     /// Contacts of the links, in detection order.
     pub contacts: Vec<LinkContact>,
     /// Per sprocket and pin (rear pins, then the front pin of the last link):
@@ -187,6 +209,9 @@ impl Data {
                 rear_v: vec![[0.0; 2]; n],
             },
             tension: z(n),
+            joint_terms: vec![JointTerms::NONE; n],
+            joint_axis: vec![[0.0; 3]; n],
+            joint_turn: vec![[-0.0; 2]; n],
             contacts: Vec::with_capacity(4 * n),
             last_tooth: vec![u32::MAX; ns * (n + 1)],
             sp_chain_torque: z(ns),

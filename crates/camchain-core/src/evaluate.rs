@@ -4,149 +4,37 @@
 //! over mass, taken by the integrator (`state::kick`).
 
 use crate::contacts::{apply_contacts, detect_guide_contacts, detect_tooth_contacts};
-use crate::data::{Data, Extremes, Pins, WHERE_PLUNGER};
-use crate::forces::bushing;
+use crate::data::{Data, WHERE_PLUNGER};
 use crate::forces::camload::{friction_torque, load_torque};
 use crate::forces::tensioner::plunger_force;
 use crate::geometry::vec2::{add, cross, dot, rotate, scale, spin, sub};
+use crate::joints::bushings;
 use crate::model::{Model, SprocketMotion};
-use crate::state::{links, links_mut};
+use crate::state::links;
 
-/// Pin positions and velocities from the link states; force sums reset to gravity.
+/// Pin positions and velocities from the link states (the bushing stage
+/// then starts the link force sums).
 /// Inlined: as an outlined call (it has two callers) the tw550 step ran 17 %
 /// slower (56 vs 48 ns per link-step).
 #[inline(always)]
 pub fn kinematics(m: &Model, d: &mut Data) {
+    let n = m.n_links;
     let hp = m.half_pitch;
-    let (gx, gy) = (m.gravity[0] * m.link_mass, m.gravity[1] * m.link_mass);
     let l = &m.layout;
     let (xs, ys, _) = links(l, &d.q);
     let (vxs, vys, ws) = links(l, &d.v);
-    let (fx, fy, tq, _) = links_mut(l, &mut d.f);
+    let (xs, ys, vxs, vys, ws) = (&xs[..n], &ys[..n], &vxs[..n], &vys[..n], &ws[..n]);
+    let (cs, sn) = (&d.cs[..n], &d.sn[..n]);
     let p = &mut d.pins;
-    for i in 0..m.n_links {
-        let (c, s) = (d.cs[i], d.sn[i]);
-        let (ax, ay) = (hp * c, hp * s);
+    let (front, rear) = (&mut p.front[..n], &mut p.rear[..n]);
+    let (front_v, rear_v) = (&mut p.front_v[..n], &mut p.rear_v[..n]);
+    for i in 0..n {
+        let (ax, ay) = (hp * cs[i], hp * sn[i]);
         let (x, y, w) = (xs[i], ys[i], ws[i]);
-        p.front[i] = [x + ax, y + ay];
-        p.rear[i] = [x - ax, y - ay];
-        p.front_v[i] = [vxs[i] - w * ay, vys[i] + w * ax];
-        p.rear_v[i] = [vxs[i] + w * ay, vys[i] - w * ax];
-        fx[i] = gx;
-        fy[i] = gy;
-        tq[i] = 0.0;
-    }
-}
-
-/// What the bushing stage reads and writes.
-struct Joints<'a> {
-    m: &'a Model,
-    pins: &'a Pins,
-    cs: &'a [f64],
-    sn: &'a [f64],
-    fx: &'a mut [f64],
-    fy: &'a mut [f64],
-    tq: &'a mut [f64],
-    tension: &'a mut [f64],
-    extremes: &'a mut Extremes,
-}
-
-/// Bushing between a pin point `pa` (velocity `va`) of body a and the rear pin
-/// of link b; returns the radial force and adds the force on b. The caller
-/// applies the reaction to a.
-#[inline(always)]
-fn bushing_on_rear(j: &mut Joints, pa: [f64; 2], va: [f64; 2], b: usize) -> [f64; 2] {
-    let m = j.m;
-    let dx = pa[0] - j.pins.rear[b][0];
-    let dy = pa[1] - j.pins.rear[b][1];
-    let r = (dx * dx + dy * dy).sqrt();
-    if r < 1e-15 {
-        j.tension[b] = 0.0;
-        return [0.0, 0.0];
-    }
-    let inv = 1.0 / r;
-    let (ux, uy) = (dx * inv, dy * inv);
-    let r_dot = (va[0] - j.pins.rear_v[b][0]) * ux + (va[1] - j.pins.rear_v[b][1]) * uy;
-    let f = bushing::radial_force(&m.bushing, r, r_dot);
-    let stretch = r - m.bushing.clearance;
-    if stretch > j.extremes.max_stretch {
-        j.extremes.max_stretch = stretch;
-        j.extremes.max_stretch_joint = b;
-    }
-    // The pin of a pressed forward in the bush of b: a compressed joint,
-    // reported as negative tension.
-    j.tension[b] = if ux * j.cs[b] + uy * j.sn[b] > 0.0 {
-        -f
-    } else {
-        f
-    };
-    let (fx, fy) = (f * ux, f * uy);
-    j.fx[b] += fx;
-    j.fy[b] += fy;
-    // Rear pin sits at -half pitch along the link.
-    let (ax, ay) = (m.half_pitch * j.cs[b], m.half_pitch * j.sn[b]);
-    j.tq[b] += -ax * fy + ay * fx;
-    [fx, fy]
-}
-
-// Kept out of `evaluate`: inlined there (with the never-pushing clamp of the
-// bushing force) the whole step ran ~17 % slower on tw550.
-#[inline(never)]
-pub(crate) fn bushings(m: &Model, d: &mut Data) {
-    let n = m.n_links;
-    let hp = m.half_pitch;
-    let first = if m.closed { 0 } else { 1 };
-    let (_, _, ws) = links(&m.layout, &d.v);
-    let (fx, fy, tq, _) = links_mut(&m.layout, &mut d.f);
-    let mut j = Joints {
-        m,
-        pins: &d.pins,
-        cs: &d.cs,
-        sn: &d.sn,
-        fx,
-        fy,
-        tq,
-        tension: &mut d.tension,
-        extremes: &mut d.extremes,
-    };
-    for b in first..n {
-        let a = if b == 0 { n - 1 } else { b - 1 };
-        let (pa, va) = (j.pins.front[a], j.pins.front_v[a]);
-        let f = bushing_on_rear(&mut j, pa, va, b);
-        j.fx[a] -= f[0];
-        j.fy[a] -= f[1];
-        let (ax, ay) = (hp * j.cs[a], hp * j.sn[a]);
-        j.tq[a] -= ax * f[1] - ay * f[0];
-    }
-    if !m.closed {
-        match m.anchor {
-            Some(p) => {
-                bushing_on_rear(&mut j, p, [0.0, 0.0], 0);
-            }
-            None => j.tension[0] = 0.0,
-        }
-        let last = n - 1;
-        let f = m.end_force;
-        j.fx[last] += f[0];
-        j.fy[last] += f[1];
-        let (ax, ay) = (hp * j.cs[last], hp * j.sn[last]);
-        j.tq[last] += ax * f[1] - ay * f[0];
-    }
-    let (kr, cr) = (m.bushing.rot_stiffness, m.bushing.rot_damping);
-    let friction = m.bushing.pin_friction > 0.0 && m.bushing.pin_radius > 0.0;
-    if kr > 0.0 || cr > 0.0 || friction {
-        for b in first..n {
-            let a = if b == 0 { n - 1 } else { b - 1 };
-            // sin of the relative angle: a potential k (1 - cos), no wrap-around.
-            let s = j.cs[a] * j.sn[b] - j.sn[a] * j.cs[b];
-            let w_rel = ws[b] - ws[a];
-            let mut t = -kr * s - cr * w_rel;
-            if friction {
-                t += bushing::pin_friction_torque(&m.bushing, j.tension[b], w_rel);
-            }
-            j.tq[b] += t;
-            j.tq[a] -= t;
-        }
+        front[i] = [x + ax, y + ay];
+        rear[i] = [x - ax, y - ay];
+        front_v[i] = [vxs[i] - w * ay, vys[i] + w * ax];
+        rear_v[i] = [vxs[i] + w * ay, vys[i] - w * ax];
     }
 }
 

@@ -98,7 +98,7 @@ pub fn step_rule(m: &Model) -> StepRule {
 }
 
 /// Set the driver angles and speeds for time t (or hold them).
-fn drive(m: &Model, d: &mut Data, t: f64) {
+pub(crate) fn drive(m: &Model, d: &mut Data, t: f64) {
     let a0 = m.layout.sprocket_angle.start;
     for (k, sp) in m.sprockets.iter().enumerate() {
         if let SprocketMotion::Driver {
@@ -132,13 +132,13 @@ pub fn prepare_with(m: &Model, d: &mut Data, evaluate: fn(&Model, &mut Data)) {
 }
 
 /// Velocities by half a step of the current rates (every block of the layout).
-fn kick(m: &Model, d: &mut Data, h: f64) {
+pub(crate) fn kick(m: &Model, d: &mut Data, h: f64) {
     state::kick(&m.layout, &mut d.v, &d.f, h);
 }
 
 /// Positions by a step of the velocities; the link unit vectors turn with
 /// their angles. A driver's angle is reset by `drive` afterwards.
-fn drift(m: &Model, d: &mut Data, dt: f64) {
+pub(crate) fn drift(m: &Model, d: &mut Data, dt: f64) {
     drift_oil(m, d, dt);
     state::drift(&m.layout, &mut d.q, &d.v, &d.f, dt);
     let w = &d.v[m.layout.link_angle.clone()];
@@ -193,7 +193,7 @@ pub fn step_with(m: &Model, d: &mut Data, dt: f64, evaluate: fn(&Model, &mut Dat
     check(m, d)
 }
 
-fn check(m: &Model, d: &mut Data) -> bool {
+pub(crate) fn check(m: &Model, d: &mut Data) -> bool {
     let t = d.time;
     let e = &d.extremes;
     if e.max_stretch > DIVERGED_STRETCH_PER_PITCH * m.pitch {

@@ -12,6 +12,7 @@
 //! - `forces`: bushing, contact law, tensioner, cam load, driver motion, each
 //!   with its own parameter types;
 //! - `contacts`: detection into the contact list, then the contact forces;
+//! - `joints`: the bushing stage (joint forces, link force sums);
 //! - `evaluate`: one force evaluation (a row of named stages);
 //! - `integrate`: velocity Verlet step, the step rule, divergence checks;
 //! - `assembly`: static pre-load by dynamic relaxation, running start;
@@ -26,6 +27,7 @@ pub mod evaluate;
 pub mod forces;
 pub mod geometry;
 pub mod integrate;
+pub mod joints;
 pub mod linearise;
 pub mod model;
 pub mod record;
@@ -33,6 +35,8 @@ pub mod record;
 pub mod reference;
 pub mod simulation;
 pub mod spec;
+#[cfg(any(test, feature = "reference"))]
+pub mod staged;
 pub mod state;
 
 pub use data::{Data, Status};
