@@ -10,28 +10,47 @@ from camchain.config.base import ConfigError
 from camchain.config.drive import load_drive
 from camchain.drive import compile_drive, simulate, summary, tension_at, tracked_link
 from camchain.drive.cases import tw550_drive, two_sprocket_drive
+from camchain.drive.statistics import equivalence
+
+START_RUNS = 6
 
 
 @pytest.fixture(scope="module")
-def tw550_start():
+def tw550_starts():
+    """Starts of tw550 at 6000 rpm, run k at crank speed x (1 + k 1e-4): an
+    ensemble, as the runs are chaotic."""
     model = compile_drive(tw550_drive())
-    ds = simulate(model, t_end=0.03, settle_time=0.0, progress=False)
-    assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
-    return model, ds
+    runs = []
+    for k in range(START_RUNS):
+        ds = simulate(model, rpm=6000 * (1 + 1e-4 * k), t_end=0.03, settle_time=0.0, progress=False)
+        assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
+        runs.append(ds)
+    return model, runs
 
 
-def test_preloaded_start_at_running_speed_has_no_shock(tw550_start):
-    _, ds = tw550_start
-    t = ds.time.values
-    tension = ds["tension"].values
-    # The 99th percentile, not the single largest value: that is an extreme of
-    # chaotic impacts (with the hydraulic tensioner, whose plunger settles
-    # 0.1 mm out in the first 5 ms, one came 7 % above the running maximum).
-    start = np.percentile(tension[t < 0.005], 99)
-    later = np.percentile(tension[t >= 0.01], 99)
-    assert start <= later, f"start {start:.0f} N above running {later:.0f} N (99th percentile)"
-    speed = ds["sprocket_speed"].sel(sprocket="inlet").values[t < 0.005]
-    assert np.abs(speed / (6000 * math.pi / 60) - 1).max() < 0.05
+@pytest.fixture(scope="module")
+def tw550_start(tw550_starts):
+    model, runs = tw550_starts
+    return model, runs[0]
+
+
+def test_preloaded_start_at_running_speed_has_no_shock(tw550_starts):
+    # Per run: the 99th percentile of joint tension over the first 5 ms and
+    # from 10 ms on; over the ensemble the start must not lie above the
+    # running level (upper end of the paired 95 % interval). The single
+    # largest start tension is no shock test: in every run it is 7 % above
+    # the running 5 ms maxima (the plunger leaves its rest, chamber at supply
+    # pressure, by 0.26 mm in the first 2.5 ms), see /work/notes/step.md.
+    start, running = [], []
+    for ds in tw550_starts[1]:
+        t = ds.time.values
+        tension = ds["tension"].values
+        start.append(np.percentile(tension[t < 0.005], 99))
+        running.append(np.percentile(tension[t >= 0.01], 99))
+        speed = ds["sprocket_speed"].sel(sprocket="inlet").values[t < 0.005]
+        assert np.abs(speed / (6000 * math.pi / 60) - 1).max() < 0.05
+    e = equivalence(running, start, 0.01, paired=True)
+    assert e.high <= 0, f"start 99th percentile {e} of the running one"
 
 
 def test_tw550_runs_at_half_crank_speed_with_small_timing_error(tw550_start):

@@ -1,7 +1,8 @@
 """Chain-drive physics against closed forms (DESIGN.md 8): the two-sprocket
 drive. The free-chain checks (straight strand N (c + T/k), energy of an
 undamped spinning loop, centrifugal tension m' v^2) are Rust tests in
-crates/camchain-core/tests/chain_physics.rs."""
+crates/camchain-core/tests/chain_physics.rs. Convergence under step halving
+is shown over ensembles (the runs are chaotic): tests/test_drive_step_convergence.py."""
 
 import math
 
@@ -35,11 +36,6 @@ def _run(safety: float):
 @pytest.fixture(scope="module")
 def run_coarse():
     return _run(0.5)
-
-
-@pytest.fixture(scope="module")
-def run_fine():
-    return _run(0.25)
 
 
 def test_tight_minus_slack_tension_is_load_torque_over_pitch_radius(run_coarse):
@@ -78,12 +74,3 @@ def test_tension_spectrum_peaks_at_the_tooth_meshing_frequency(run_coarse):
     f, a = _spectrum(tight)
     at_mesh = a[np.abs(f - f_mesh) <= resolution].max()
     assert at_mesh > 10 * np.median(a[band])
-
-
-def test_peak_and_rms_tension_change_less_than_2_percent_when_the_step_halves(run_coarse, run_fine):
-    coarse, fine = run_coarse[0]["tension"].values, run_fine[0]["tension"].values
-    rms = [np.sqrt(np.mean(t**2)) for t in (coarse, fine)]
-    peak = [t.max() for t in (coarse, fine)]
-    assert rms[0] == pytest.approx(rms[1], rel=0.02)
-    assert peak[0] == pytest.approx(peak[1], rel=0.02)
-    assert run_fine[0].attrs["dt"] == pytest.approx(run_coarse[0].attrs["dt"] / 2)
