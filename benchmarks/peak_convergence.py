@@ -18,12 +18,13 @@ peak's confidence interval over the halvings).
 
     .venv/bin/python benchmarks/peak_convergence.py [--rpm 6000] [--runs 6] [--revs 16]
         [--safety 0.5,0.25] [--tensioner hydraulic|spring]
-        [--physics frictionless|elastic|frictionless-elastic] [--sample-interval 20e-6]
+        [--physics frictionless|elastic|frictionless-elastic|soft-contacts]
+        [--sample-interval 20e-6]
         [--save runs.json]
 
 ``--physics`` switches off joint and contact friction, or Hunt-Crossley
-contact damping (restitution 1), to find which part of the model moves with
-the step.
+contact damping (restitution 1), or makes the tooth and guide contacts 4x
+softer, to find which part of the model moves with the step.
 """
 
 from __future__ import annotations
@@ -46,6 +47,8 @@ TOLERANCE = {"rms_N": 0.01, "peak_N": 0.02}
 PHYSICS = {
     "frictionless": [("friction = 0.1", "friction = 0.0", 3)],
     "elastic": [("restitution = 0.8", "restitution = 1.0", 2)],
+    # Tooth and guide contacts 4x softer: the impacts last twice as long.
+    "soft-contacts": [('stiffness = "1e8 N/m"', 'stiffness = "2.5e7 N/m"', 2)],
 }
 PHYSICS["frictionless-elastic"] = PHYSICS["frictionless"] + PHYSICS["elastic"]
 
