@@ -40,7 +40,7 @@ def test_preloaded_start_at_running_speed_has_no_shock(tw550_starts):
     # running level (upper end of the paired 95 % interval). The single
     # largest start tension is no shock test: in every run it is 7 % above
     # the running 5 ms maxima (the plunger leaves its rest, chamber at supply
-    # pressure, by 0.26 mm in the first 2.5 ms), see /work/notes/step.md.
+    # pressure, by 0.26 mm in the first 2.5 ms).
     start, running = [], []
     for ds in tw550_starts[1]:
         t = ds.time.values

@@ -16,7 +16,8 @@ Tolerances: the RMS is the fatigue and wear load, a 1 % error is a tenth of
 the spread between the designs the tool compares; the per-turn peak of one
 design scatters by ~3 % from turn to turn and the optimised tw550 cams move
 the tight-span peak by 8 %, so a 2 % step error does not change a decision.
-Figures and the study behind the default: /work/notes/step.md.
+The study behind the default: benchmarks/peak_convergence.py (integrate.rs
+DEFAULT_SAFETY says what it found).
 """
 
 import math

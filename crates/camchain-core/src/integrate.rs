@@ -33,13 +33,16 @@ use crate::geometry::vec2::turn_small;
 use crate::model::{Model, SprocketMotion, DIVERGED_STRETCH_PER_PITCH};
 use crate::state;
 
-/// Fraction of the stability limit used by default. On the tw550 drive at
-/// 6000 rpm (0.2 s) halving this step moves the RMS tension 0.6 % and the
-/// mean of the links' peaks 0.7 %; over safeties 0.125..1.0 that peak
-/// scatters within +-2.5 % and the RMS within 0.5 %. Runs stay stable up to
-/// about 1.3x the limit (the bound is conservative). The single largest
-/// tension of a run is an extreme of chaotic impacts and scatters by +-7 %
-/// at any step.
+/// Fraction of the stability limit used by default, chosen over ensembles
+/// of tw550 runs (6 x 16 crank turns per setting, paired;
+/// benchmarks/peak_convergence.py):
+/// halving it keeps span RMS within 1 % and the per-turn peak figures within
+/// 2 % (tests/test_drive_step_convergence.py). Safety 1.0 passes that halving
+/// test too but sits 1.5 % low on RMS at 1000 rpm (hydraulic chamber
+/// pressure, integrated to first order) and 1.8 % low on the tight-span peak
+/// at 6000 rpm against safety 0.25: the change per halving does not shrink
+/// above 0.25, so the halving test alone understates the error there. Runs
+/// stay stable to 1.2x the limit (the bound is conservative).
 pub const DEFAULT_SAFETY: f64 = 0.5;
 
 /// The step the solver uses and why.
