@@ -49,6 +49,7 @@ def test_preloaded_start_at_running_speed_has_no_shock(tw550_starts):
         running.append(np.percentile(tension[t >= 0.01], 99))
         speed = ds["sprocket_speed"].sel(sprocket="inlet").values[t < 0.005]
         assert np.abs(speed / (6000 * math.pi / 60) - 1).max() < 0.05
+    # One-sided: only the upper end of the interval counts (tolerance unused).
     e = equivalence(running, start, 0.01, paired=True)
     assert e.high <= 0, f"start 99th percentile {e} of the running one"
 
