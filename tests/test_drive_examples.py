@@ -22,8 +22,13 @@ def test_tw550_chain_drive_example():
     # Re-pinned (154.5 -> 269.2 N, 260.5 -> 367.2 N) for the hydraulic
     # tensioner: it pushes with its springs and p_s A (68 N at rest against
     # 40 N) and its oil holds the plunger, so the chain runs tighter.
-    assert out[1000.0]["tension_rms"] == pytest.approx(269.2, rel=0.03)
-    assert out[6000.0]["tension_rms"] == pytest.approx(367.2, rel=0.03)
+    # Re-pinned (367.2 -> 347.7 N at 6000 rpm; 269.2 -> 269.7 N) when contact
+    # damping was referenced to each contact's impact speed and friction stuck:
+    # slowly closed, then loaded contacts (seated links) are damped harder, so
+    # the mesh-frequency ringing is less (4-run ensembles of 16 turns: span
+    # RMS -9 to -11 % at 6000 rpm, SE < 0.5 N; within 0.3 % at 1000 rpm).
+    assert out[1000.0]["tension_rms"] == pytest.approx(269.7, rel=0.03)
+    assert out[6000.0]["tension_rms"] == pytest.approx(347.7, rel=0.03)
     # One crank turn is half a cam turn, over which the cam speed swings with
     # its load; that it keeps time (2:1 within 1.5 deg) is the check.
     for s in out.values():

@@ -19,7 +19,12 @@ pub struct Relaxed {
 
 /// Dynamic relaxation to the static equilibrium: drivers held still, every
 /// velocity damped by exp(-rate dt) per step. Stops when the largest link
-/// speed falls below `speed_tol` or after `max_steps`.
+/// speed falls below `speed_tol` or after `max_steps`. Without friction:
+/// with sticking friction any state inside the friction cone is at rest and
+/// the path picks one (tw550: joint tensions 4 N apart, 25 N at one joint,
+/// for rates 500 and 2000 /s); without it the rest is the one equilibrium of
+/// the other forces.
+/// The friction anchors then start at the rest state.
 pub fn relax(
     m: &Model,
     d: &mut Data,
@@ -30,6 +35,7 @@ pub fn relax(
 ) -> Relaxed {
     let hold = d.hold_drivers;
     d.hold_drivers = true;
+    d.frictionless = true;
     prepare(m, d);
     let f = (-damping_rate * dt).exp();
     let max_link_speed = |d: &Data| {
@@ -52,6 +58,8 @@ pub fn relax(
     }
     let max_speed = max_link_speed(d);
     d.hold_drivers = hold;
+    d.frictionless = false;
+    d.memory.clear();
     d.steps = 0;
     let converged = max_speed < speed_tol && d.status == Status::Running;
     Relaxed {

@@ -5,7 +5,9 @@
 
 use std::f64::consts::TAU;
 
+use crate::contact_memory::{guide_feature, key, tooth_feature};
 use crate::data::{Against, Data, Extremes, LinkContact, WHERE_GUIDE, WHERE_TOOTH};
+use crate::forces::contact::MIN_IMPACT_SPEED;
 use crate::geometry::link::LinkShape;
 use crate::geometry::pair::{circle_edge, circle_in_arc, edge_edge, point_convex_arc, Edge};
 use crate::geometry::shoe::place;
@@ -133,7 +135,8 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
             if r2 < sp.detect_r2_min || r2 > sp.detect_r2_max {
                 continue;
             }
-            let (_, eu) = nearest_tooth(sp, rel, cphi, sphi, last);
+            let (tooth_k, eu) = nearest_tooth(sp, rel, cphi, sphi, last);
+            let end_pin = usize::from(j >= n);
             let ew = [-sense * eu[1], sense * eu[0]];
             match (&sp.tooth, &m.shape) {
                 (
@@ -188,6 +191,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                 link: i,
                                 against: Against::Tooth(k),
                                 contact: *c,
+                                feature: tooth_feature(tooth_k, side, c.vertex as usize),
                                 friction: true,
                                 force: [0.0, 0.0],
                             };
@@ -233,12 +237,14 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                     ];
                     // The roller belongs to the link ahead (the last link for the end pin).
                     let i = j.min(n - 1);
-                    for c in hits.iter().flatten() {
+                    for (piece, c) in hits.iter().enumerate() {
+                        let Some(c) = c else { continue };
                         // A free roller: no friction torque reaches the link.
                         let entry = LinkContact {
                             link: i,
                             against: Against::Tooth(k),
                             contact: *c,
+                            feature: tooth_feature(tooth_k, end_pin, piece),
                             friction: false,
                             force: [0.0, 0.0],
                         };
@@ -247,13 +253,14 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                 }
                 (ToothShape::Outline { edges }, LinkShape::Roller { roller_radius }) => {
                     let i = j.min(n - 1);
-                    for e in edges {
+                    for (piece, e) in edges.iter().enumerate() {
                         let edge = edge_to_world(e, centre, eu, ew);
                         if let Some(c) = circle_edge(pin, *roller_radius, &edge, max_depth) {
                             let entry = LinkContact {
                                 link: i,
                                 against: Against::Tooth(k),
                                 contact: c,
+                                feature: tooth_feature(tooth_k, end_pin, piece),
                                 friction: false,
                                 force: [0.0, 0.0],
                             };
@@ -286,7 +293,7 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
     for (g, guide) in m.guides.iter().enumerate() {
         let (sa, ca) = q[m.layout.guide_angle.start + g].sin_cos();
         let origin = guide.pivot.unwrap_or([0.0, 0.0]);
-        for shoe in &guide.shoes {
+        for (shoe_i, shoe) in guide.shoes.iter().enumerate() {
             let s = place(origin, shoe, ca, sa);
             // Links whose centre is further than two pitches beyond the
             // shoe ends from its middle cannot touch it.
@@ -303,19 +310,20 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
                 let ex = [cs[i], sn[i]];
                 // Back of the plate: outward of the pitch line.
                 let back = [x + sense * b * sn[i], y - sense * b * cs[i]];
-                let entry = |c: Contact| LinkContact {
+                let entry = |c: Contact, point: usize| LinkContact {
                     link: i,
                     against: Against::Guide(g),
                     contact: c,
+                    feature: guide_feature(shoe_i, point),
                     friction: true,
                     force: [0.0, 0.0],
                 };
-                for sign in [-1.0, 1.0] {
+                for (corner, sign) in [(0, -1.0), (1, 1.0)] {
                     let p = add(back, scale(ex, sign * lb));
                     if let Some(c) =
                         point_convex_arc(p, s.centre, s.radius, s.mid_dir, s.cos_half, max_depth)
                     {
-                        sink.found(max_depth, WHERE_GUIDE, g, entry(c));
+                        sink.found(max_depth, WHERE_GUIDE, g, entry(c, corner));
                     }
                 }
                 // A shoe end under the middle of a plate back, which the
@@ -328,7 +336,7 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
                     t0: -lb,
                     t1: lb,
                 };
-                for end in s.ends {
+                for (e, end) in s.ends.into_iter().enumerate() {
                     if (x - end[0]).powi(2) + (y - end[1]).powi(2) > near2 {
                         continue;
                     }
@@ -337,8 +345,9 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
                             point: end,
                             normal: en,
                             depth,
+                            vertex: 0,
                         };
-                        sink.found(max_depth, WHERE_GUIDE, g, entry(c));
+                        sink.found(max_depth, WHERE_GUIDE, g, entry(c, 2 + e));
                     }
                 }
             }
@@ -346,9 +355,11 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
     }
 }
 
-/// The other body of a contact: its velocity field, where its reaction goes.
+/// The other body of a contact: its frame, velocity field, where its reaction goes.
 struct Body {
     centre: [f64; 2],
+    /// cos, sin of its angle.
+    rot: [f64; 2],
     velocity: [f64; 2],
     omega: f64,
 }
@@ -356,26 +367,49 @@ struct Body {
 #[inline(always)]
 fn body(m: &Model, q: &[f64], v: &[f64], against: Against) -> Body {
     let l = &m.layout;
-    match against {
+    let (centre, velocity, a) = match against {
         Against::Tooth(k) => {
             let (centre, velocity) = sprocket_centre(m, q, v, k);
-            Body {
-                centre,
-                velocity,
-                omega: v[l.sprocket_angle.start + k],
-            }
+            (centre, velocity, l.sprocket_angle.start + k)
         }
-        Against::Guide(g) => Body {
-            centre: m.guides[g].pivot.unwrap_or([0.0, 0.0]),
-            velocity: [0.0, 0.0],
-            omega: v[l.guide_angle.start + g],
-        },
+        Against::Guide(g) => (
+            m.guides[g].pivot.unwrap_or([0.0, 0.0]),
+            [0.0, 0.0],
+            l.guide_angle.start + g,
+        ),
+    };
+    let (s, c) = q[a].sin_cos();
+    Body {
+        centre,
+        rot: [c, s],
+        velocity,
+        omega: v[a],
     }
+}
+
+/// World point of `r` in the frame (origin, cos/sin `rot`).
+#[inline(always)]
+fn to_world(origin: [f64; 2], rot: [f64; 2], r: [f64; 2]) -> [f64; 2] {
+    [
+        origin[0] + rot[0] * r[0] - rot[1] * r[1],
+        origin[1] + rot[1] * r[0] + rot[0] * r[1],
+    ]
+}
+
+/// Frame coordinates of world point `p`.
+#[inline(always)]
+fn to_frame(origin: [f64; 2], rot: [f64; 2], p: [f64; 2]) -> [f64; 2] {
+    let d = sub(p, origin);
+    [
+        rot[0] * d[0] + rot[1] * d[1],
+        -rot[1] * d[0] + rot[0] * d[1],
+    ]
 }
 
 /// Forces of every detected contact, in detection order: on the link, and
 /// the reaction as force and torque on the sprocket (chain torque) or as
-/// normal force and torque on the guide.
+/// normal force and torque on the guide. Each contact's memory gives the
+/// impact speed its damping is referenced to and its friction anchor.
 pub fn apply_contacts(m: &Model, d: &mut Data) {
     let l = &m.layout;
     d.sp_chain_torque.iter_mut().for_each(|t| *t = 0.0);
@@ -383,26 +417,53 @@ pub fn apply_contacts(m: &Model, d: &mut Data) {
     d.sp_tooth_force.iter_mut().for_each(|f| *f = 0.0);
     d.g_torque.iter_mut().for_each(|t| *t = 0.0);
     d.g_normal_force.iter_mut().for_each(|f| *f = 0.0);
+    d.memory.next_evaluation();
     let (xs, ys, _) = links(l, &d.q);
     let (vxs, vys, ws) = links(l, &d.v);
     let (fx, fy, tq, _) = links_mut(l, &mut d.f);
+    // Contacts come grouped by body: its frame is computed once per group.
+    let mut last: Option<(Against, Body)> = None;
     for e in d.contacts.iter_mut() {
-        let body = body(m, &d.q, &d.v, e.against);
+        if last.as_ref().is_none_or(|(a, _)| *a != e.against) {
+            last = Some((e.against, body(m, &d.q, &d.v, e.against)));
+        }
+        let body = &last.as_ref().expect("set above").1;
         let law = match e.against {
             Against::Tooth(_) => &m.tooth_contact,
             Against::Guide(_) => &m.guide_contact,
         };
         let (i, c) = (e.link, &e.contact);
-        let r_link = [c.point[0] - xs[i], c.point[1] - ys[i]];
+        let centre = [xs[i], ys[i]];
+        let r_link = sub(c.point, centre);
         let v_link = add([vxs[i], vys[i]], spin(ws[i], r_link));
         let v_body = add(body.velocity, spin(body.omega, sub(c.point, body.centre)));
         let rel = sub(v_link, v_body);
         let nrm = c.normal;
-        let fn_ = law.normal_force(c.depth, -dot(rel, nrm));
+        let rate = -dot(rel, nrm);
+        let (kind, b) = match e.against {
+            Against::Tooth(k) => (0, k),
+            Against::Guide(g) => (1, g),
+        };
+        let (slot, closed) = d.memory.slot(i, key(kind, b, e.feature));
+        let link_rot = [d.cs[i], d.sn[i]];
+        if !closed {
+            slot.impact_speed = rate.max(MIN_IMPACT_SPEED);
+            slot.on_link = to_frame(centre, link_rot, c.point);
+            slot.on_body = to_frame(body.centre, body.rot, c.point);
+        }
+        let fn_ = law.normal_force(c.depth, rate, slot.impact_speed);
         let mut f = scale(nrm, fn_);
-        if e.friction {
+        if e.friction && !d.frictionless {
             let t = [-nrm[1], nrm[0]];
-            let ft = law.friction_force(fn_, dot(rel, t));
+            let held = sub(
+                to_world(centre, link_rot, slot.on_link),
+                to_world(body.centre, body.rot, slot.on_body),
+            );
+            let (ft, slipped) = law.friction_force(fn_, dot(held, t));
+            if let Some(u) = slipped {
+                slot.on_link = to_frame(centre, link_rot, c.point);
+                slot.on_body = to_frame(body.centre, body.rot, sub(c.point, scale(t, u)));
+            }
             f = add(f, scale(t, ft));
         }
         fx[i] += f[0];

@@ -3,6 +3,7 @@
 //! `f` of every body in one layout (`state::Layout`, ranges in `Model::layout`);
 //! per-element outputs and the contact list of the last evaluation.
 
+use crate::contact_memory::ContactMemory;
 use crate::geometry::Contact;
 use crate::model::{Model, SprocketMotion};
 use crate::state::{links, Layout};
@@ -34,6 +35,9 @@ pub struct LinkContact {
     pub link: usize,
     pub against: Against,
     pub contact: Contact,
+    /// Which contact of this link and body it is, the same from step to step
+    /// while it stays closed (the key of its `ContactMemory`).
+    pub feature: u32,
     /// Tangential friction reaches the link (not through a free roller).
     pub friction: bool,
     /// Force on the link [N], filled in when the contact is applied.
@@ -103,6 +107,8 @@ pub struct Data {
     pub steps: u64,
     /// Hold drivers at their angle with zero speed (static pre-load).
     pub hold_drivers: bool,
+    /// No friction at the contacts and pins (static pre-load, `assembly::relax`).
+    pub frictionless: bool,
     pub layout: Layout,
 
     /// Positions, velocities and rates, laid out by `layout`. For a block of
@@ -125,6 +131,8 @@ pub struct Data {
     pub joint_turn: Vec<[f64; 2]>,
     /// Contacts of the links, in detection order.
     pub contacts: Vec<LinkContact>,
+    /// Impact speed and friction anchor of each closed link contact.
+    pub memory: ContactMemory,
     /// Per sprocket and pin (rear pins, then the front pin of the last link):
     /// the tooth nearest the pin at the last detection (u32::MAX: none yet).
     pub last_tooth: Vec<u32>,
@@ -154,6 +162,10 @@ pub struct Data {
     pub pl_valve_open: Vec<f64>,
     pub pl_valve_flow: Vec<f64>,
     pub pl_leak_flow: Vec<f64>,
+    /// Impact speed of the plunger on its pad and on a stroke stop while in
+    /// contact, 0 while open [m/s].
+    pub pl_pad_impact: Vec<f64>,
+    pub pl_stop_impact: Vec<f64>,
     /// Furthest extension reached (the ratchet's reference) [m].
     pub pl_reached: Vec<f64>,
 
@@ -196,6 +208,7 @@ impl Data {
             time: 0.0,
             steps: 0,
             hold_drivers: false,
+            frictionless: false,
             layout: l.clone(),
             q,
             v: z(l.len),
@@ -213,6 +226,7 @@ impl Data {
             joint_axis: vec![[0.0; 3]; n],
             joint_turn: vec![[-0.0; 2]; n],
             contacts: Vec::with_capacity(4 * n),
+            memory: ContactMemory::new(n),
             last_tooth: vec![u32::MAX; ns * (n + 1)],
             sp_chain_torque: z(ns),
             sp_load_torque: z(ns),
@@ -231,6 +245,8 @@ impl Data {
             pl_valve_open: z(nt),
             pl_valve_flow: z(nt),
             pl_leak_flow: z(nt),
+            pl_pad_impact: z(nt),
+            pl_stop_impact: z(nt),
             pl_reached: init.plunger_x.clone(),
             extremes: Extremes::default(),
             status: Status::Running,

@@ -6,6 +6,7 @@
 use crate::contacts::{apply_contacts, detect_guide_contacts, detect_tooth_contacts};
 use crate::data::{Data, WHERE_PLUNGER};
 use crate::forces::camload::{friction_torque, load_torque};
+use crate::forces::contact::MIN_IMPACT_SPEED;
 use crate::forces::tensioner::plunger_force;
 use crate::geometry::vec2::{add, cross, dot, rotate, scale, spin, sub};
 use crate::joints::bushings;
@@ -38,6 +39,16 @@ pub fn kinematics(m: &Model, d: &mut Data) {
     }
 }
 
+/// The impact speed of a plunger contact kept in `memory` (0 while open):
+/// the approach `rate` when it closes.
+#[inline(always)]
+fn impact_speed(memory: &mut f64, rate: f64) -> f64 {
+    if *memory == 0.0 {
+        *memory = rate.max(MIN_IMPACT_SPEED);
+    }
+    *memory
+}
+
 pub(crate) fn tensioners(m: &Model, d: &mut Data) {
     let law = &m.plunger_contact;
     let l = &m.layout;
@@ -57,8 +68,11 @@ pub(crate) fn tensioners(m: &Model, d: &mut Data) {
             d.extremes
                 .note_depth(depth, law.max_depth, WHERE_PLUNGER, t, 0);
             let rate = v - dot(pad_v, ten.axis);
-            f_pad = law.normal_force(depth, rate);
+            let impact = impact_speed(&mut d.pl_pad_impact[t], rate);
+            f_pad = law.normal_force(depth, rate, impact);
             d.g_torque[g] += cross(arm, scale(ten.axis, f_pad));
+        } else {
+            d.pl_pad_impact[t] = 0.0;
         }
         let oil_force = match &ten.oil {
             Some(oil) => {
@@ -78,9 +92,13 @@ pub(crate) fn tensioners(m: &Model, d: &mut Data) {
             .ratchet_backlash()
             .map_or(0.0, |b| (d.pl_reached[t] - b).max(0.0));
         if x < floor {
-            f += law.normal_force(floor - x, -v);
+            let impact = impact_speed(&mut d.pl_stop_impact[t], -v);
+            f += law.normal_force(floor - x, -v, impact);
         } else if x > ten.stroke {
-            f -= law.normal_force(x - ten.stroke, v);
+            let impact = impact_speed(&mut d.pl_stop_impact[t], v);
+            f -= law.normal_force(x - ten.stroke, v, impact);
+        } else {
+            d.pl_stop_impact[t] = 0.0;
         }
         d.pl_force[t] = f_pad;
         d.pl_contact[t] = if f_pad > 0.0 { 1.0 } else { 0.0 };

@@ -10,11 +10,12 @@
 //!     links:    k = 4 k_b + 2 k_c,           c = 4 c_b,  m = m_pin
 //!     plungers: k = k_c + k_s + K A^2/V_min, c = c_pl,   m = m_pl
 //! where k_b, c_b are the bushing stiffness and damping (4 k/m is the top
-//! mode of a chain of equal masses on springs), k_c the tangent contact
-//! stiffness at the reference depth (two contact points per link; the
-//! Hunt-Crossley damping k delta^e chi grows from zero with the penetration
-//! and at working depths of about 1 um is small against these dampers, so it
-//! is left out: the undamped bound ran stable to 1.3x on tw550), m_pin the
+//! mode of a chain of equal masses on springs), k_c the larger of the tangent
+//! contact stiffness at the reference depth and the friction anchor's
+//! stiffness (two contact points per link; the Hunt-Crossley damping
+//! k delta^e chi grows from zero with the penetration and is capped at
+//! m / dt_limit, `Model::cap_contact_damping`, so it is left out: the
+//! undamped bound ran stable to 1.3x on tw550), m_pin the
 //! link mass seen at a pin transverse to the link,
 //! 1/m_pin = 1/m + (p/2)^2/I, and for a plunger its springs, oil spring at
 //! the smallest chamber and damper. Velocity Verlet with the damping taken
@@ -28,6 +29,7 @@
 
 use crate::data::{Data, Status, WHERE_GUIDE, WHERE_PLUNGER, WHERE_TOOTH};
 use crate::evaluate::evaluate;
+use crate::forces::contact::ContactLaw;
 use crate::forces::drive::driver_motion;
 use crate::geometry::vec2::turn_small;
 use crate::model::{Model, SprocketMotion, DIVERGED_STRETCH_PER_PITCH};
@@ -68,9 +70,11 @@ pub fn step_rule(m: &Model) -> StepRule {
     let kb = m.bushing.stiffness;
     let cb = m.bushing.damping;
     // A contact law no element uses (guides of a drive without any) has no say.
-    let mut kc = m.tooth_contact.linear_stiffness();
+    // A stuck friction anchor acts across the normal: the stiffer of the two.
+    let stiffest = |c: &ContactLaw| c.linear_stiffness().max(c.anchor_stiffness);
+    let mut kc = stiffest(&m.tooth_contact);
     if !m.guides.is_empty() {
-        kc = kc.max(m.guide_contact.linear_stiffness());
+        kc = kc.max(stiffest(&m.guide_contact));
     }
     let mp = m.link_pin_mass();
     let (mut dt_limit, mut omega_max) = stable_step(4.0 * kb + 2.0 * kc, 4.0 * cb, mp);
@@ -257,7 +261,7 @@ mod tests {
         // drive without guides, so a stiff default guide law halved its step.
         let law = |k: f64| {
             serde_json::json!({"normal": {"kind": "hunt_crossley", "stiffness": k,
-                "exponent": 1.0, "damping": 0.0}})
+                "exponent": 1.0, "restitution": 1.0}})
         };
         let spec = |guides: serde_json::Value| {
             serde_json::json!({
@@ -296,7 +300,7 @@ mod tests {
         // deeper tooth contact (with a larger max_depth) was still fine.
         let law = |max_depth: f64| {
             serde_json::json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8,
-                "exponent": 1.0, "damping": 0.0}, "max_depth": max_depth})
+                "exponent": 1.0, "restitution": 1.0}, "max_depth": max_depth})
         };
         let spec = serde_json::json!({
             "chain": {"n_links": 1, "pitch": 6.35e-3, "link_mass": 2.2e-3,

@@ -120,6 +120,7 @@ fn joint_pass(m: &Model, d: &mut Data) {
         ref mut joint_terms,
         ref mut joint_turn,
         ref mut extremes,
+        frictionless,
         ..
     } = *d;
     let views = Views {
@@ -137,7 +138,7 @@ fn joint_pass(m: &Model, d: &mut Data) {
         &mut joint_terms[..n],
         &mut joint_turn[..n],
     );
-    let friction = m.bushing.pin_friction > 0.0 && m.bushing.pin_radius > 0.0;
+    let friction = m.bushing.pin_friction > 0.0 && m.bushing.pin_radius > 0.0 && !frictionless;
     let turns_on = m.bushing.rot_stiffness > 0.0 || m.bushing.rot_damping > 0.0 || friction;
     let axes = &mut joint_axis[..n];
     if m.closed {

@@ -12,6 +12,7 @@
 //! - `forces`: bushing, contact law, tensioner, cam load, driver motion, each
 //!   with its own parameter types;
 //! - `contacts`: detection into the contact list, then the contact forces;
+//! - `contact_memory`: what a contact keeps while closed (impact speed, friction anchor);
 //! - `joints`: the bushing stage (joint forces, link force sums);
 //! - `evaluate`: one force evaluation (a row of named stages);
 //! - `integrate`: velocity Verlet step, the step rule, divergence checks;
@@ -20,6 +21,7 @@
 //! - `simulation`: model + data + recorder, what the binding drives.
 
 pub mod assembly;
+pub mod contact_memory;
 pub mod contacts;
 pub mod data;
 pub mod error;

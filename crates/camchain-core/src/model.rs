@@ -238,9 +238,9 @@ impl Model {
             ));
         }
         all_finite("initial.plunger_x", &init.plunger_x)?;
-        spec.tooth_contact.validate("tooth_contact")?;
-        spec.guide_contact.validate("guide_contact")?;
-        spec.plunger_contact.validate("plunger_contact")?;
+        let tooth_contact = spec.tooth_contact.compiled("tooth_contact")?;
+        let guide_contact = spec.guide_contact.compiled("guide_contact")?;
+        let plunger_contact = spec.plunger_contact.compiled("plunger_contact")?;
 
         let layout = Layout::new(
             &Counts {
@@ -270,12 +270,30 @@ impl Model {
             guides,
             tensioners,
             gravity: spec.gravity,
-            tooth_contact: spec.tooth_contact,
-            guide_contact: spec.guide_contact,
-            plunger_contact: spec.plunger_contact,
+            tooth_contact,
+            guide_contact,
+            plunger_contact,
             initial: spec.initial,
             layout,
         })
+    }
+
+    /// The largest damping coefficient chi k delta^e of each contact law: the
+    /// mass it acts on (a link at a pin, the lightest plunger) over the step
+    /// rule's stability limit, m / dt_limit, a quarter of the explicit bound
+    /// 2 m / dt of a damper alone at the default half-limit step. A contact that
+    /// closed slowly and is then pressed hard (chi = alpha / v_impact grows
+    /// without bound as v_impact -> 0) is held there; an impact itself stays
+    /// below it while alpha(r) sqrt(k / m) dt_limit < 1 (0.37 sqrt(k / m) dt_limit
+    /// at r = 0.8), so its restitution is kept. Set by `Simulation::new` from
+    /// its step rule (uncapped until then).
+    pub fn cap_contact_damping(&mut self, dt: f64) {
+        let m_pin = self.link_pin_mass();
+        let lightest = self.tensioners.iter().map(|t| t.mass).reduce(f64::min);
+        let m_plunger = lightest.unwrap_or(m_pin);
+        self.tooth_contact.damping_cap = m_pin / dt;
+        self.guide_contact.damping_cap = m_pin / dt;
+        self.plunger_contact.damping_cap = m_plunger / dt;
     }
 
     /// Mass of a link as seen at a pin, transverse to the link: the lightest

@@ -5,6 +5,7 @@
 
 use std::f64::consts::TAU;
 
+use crate::contact_memory::{guide_feature, tooth_feature};
 use crate::contacts::{self, apply_contacts, link_edge, sprocket_centre};
 use crate::data::{Against, Data, LinkContact, WHERE_GUIDE, WHERE_TOOTH};
 use crate::data::{Extremes, Pins};
@@ -220,7 +221,7 @@ pub fn bushings(m: &Model, d: &mut Data) {
         j.tq[last] += ax * f[1] - ay * f[0];
     }
     let (kr, cr) = (m.bushing.rot_stiffness, m.bushing.rot_damping);
-    let friction = m.bushing.pin_friction > 0.0 && m.bushing.pin_radius > 0.0;
+    let friction = m.bushing.pin_friction > 0.0 && m.bushing.pin_radius > 0.0 && !d.frictionless;
     if kr > 0.0 || cr > 0.0 || friction {
         for b in first..n {
             let a = if b == 0 { n - 1 } else { b - 1 };
@@ -276,6 +277,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
             while kk >= z {
                 kk -= z;
             }
+            let end_pin = usize::from(j >= n);
             let (ck, sk) = (sp.tooth_cos[kk], sp.tooth_sin[kk]);
             let eu = [cphi * ck - sphi * sk, sphi * ck + cphi * sk];
             let ew = [-sense * eu[1], sense * eu[0]];
@@ -332,6 +334,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                 link: i,
                                 against: Against::Tooth(k),
                                 contact: *c,
+                                feature: tooth_feature(kk, side, c.vertex as usize),
                                 friction: true,
                                 force: [0.0, 0.0],
                             };
@@ -377,12 +380,14 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                     ];
                     // The roller belongs to the link ahead (the last link for the end pin).
                     let i = j.min(n - 1);
-                    for c in hits.iter().flatten() {
+                    for (piece, c) in hits.iter().enumerate() {
+                        let Some(c) = c else { continue };
                         // A free roller: no friction torque reaches the link.
                         let entry = LinkContact {
                             link: i,
                             against: Against::Tooth(k),
                             contact: *c,
+                            feature: tooth_feature(kk, end_pin, piece),
                             friction: false,
                             force: [0.0, 0.0],
                         };
@@ -391,13 +396,14 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                 }
                 (ToothShape::Outline { edges }, LinkShape::Roller { roller_radius }) => {
                     let i = j.min(n - 1);
-                    for e in edges {
+                    for (piece, e) in edges.iter().enumerate() {
                         let edge = edge_to_world(e, centre, eu, ew);
                         if let Some(c) = circle_edge(pin, *roller_radius, &edge, max_depth) {
                             let entry = LinkContact {
                                 link: i,
                                 against: Against::Tooth(k),
                                 contact: c,
+                                feature: tooth_feature(kk, end_pin, piece),
                                 friction: false,
                                 force: [0.0, 0.0],
                             };
@@ -419,7 +425,7 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
     for (g, guide) in m.guides.iter().enumerate() {
         let (sa, ca) = d.q[m.layout.guide_angle.start + g].sin_cos();
         let origin = guide.pivot.unwrap_or([0.0, 0.0]);
-        for shoe in &guide.shoes {
+        for (shoe_i, shoe) in guide.shoes.iter().enumerate() {
             let s = place(origin, shoe, ca, sa);
             // Links whose centre is further than two pitches beyond the
             // shoe ends from its middle cannot touch it.
@@ -436,19 +442,20 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
                 let ex = [d.cs[i], d.sn[i]];
                 // Back of the plate: outward of the pitch line.
                 let back = [x + sense * b * d.sn[i], y - sense * b * d.cs[i]];
-                let entry = |c: Contact| LinkContact {
+                let entry = |c: Contact, point: usize| LinkContact {
                     link: i,
                     against: Against::Guide(g),
                     contact: c,
+                    feature: guide_feature(shoe_i, point),
                     friction: true,
                     force: [0.0, 0.0],
                 };
-                for sign in [-1.0, 1.0] {
+                for (corner, sign) in [(0, -1.0), (1, 1.0)] {
                     let p = add(back, scale(ex, sign * lb));
                     if let Some(c) =
                         point_convex_arc(p, s.centre, s.radius, s.mid_dir, s.cos_half, max_depth)
                     {
-                        found(d, max_depth, WHERE_GUIDE, g, entry(c));
+                        found(d, max_depth, WHERE_GUIDE, g, entry(c, corner));
                     }
                 }
                 // A shoe end under the middle of a plate back, which the
@@ -461,7 +468,7 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
                     t0: -lb,
                     t1: lb,
                 };
-                for end in s.ends {
+                for (e, end) in s.ends.into_iter().enumerate() {
                     if (x - end[0]).powi(2) + (y - end[1]).powi(2) > near2 {
                         continue;
                     }
@@ -470,8 +477,9 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
                             point: end,
                             normal: en,
                             depth,
+                            vertex: 0,
                         };
-                        found(d, max_depth, WHERE_GUIDE, g, entry(c));
+                        found(d, max_depth, WHERE_GUIDE, g, entry(c, 2 + e));
                     }
                 }
             }
@@ -526,7 +534,7 @@ mod tests {
     fn strand(n: usize, anchor: bool) -> Simulation {
         let p = 6.35e-3;
         let law = serde_json::json!({"normal": {"kind": "hunt_crossley",
-            "stiffness": 1e8, "exponent": 1.0, "damping": 0.0}});
+            "stiffness": 1e8, "exponent": 1.0, "restitution": 1.0}});
         let mut chain = serde_json::json!({
             "n_links": n, "pitch": p, "link_mass": 2.2e-3, "link_inertia": 1.54e-8,
             "closed": false, "end_force": [300.0, 20.0],

@@ -21,8 +21,9 @@ pub struct Simulation {
 impl Simulation {
     /// `dt`: a user step (overrides the rule); otherwise `safety` (default
     /// DEFAULT_SAFETY) times the stability limit of the step rule.
-    pub fn new(model: Model, dt: Option<f64>, safety: Option<f64>) -> Simulation {
+    pub fn new(mut model: Model, dt: Option<f64>, safety: Option<f64>) -> Simulation {
         let rule = step_rule(&model);
+        model.cap_contact_damping(rule.dt_limit);
         let safety = safety.unwrap_or(DEFAULT_SAFETY);
         let (dt, dt_reason) = match dt {
             Some(dt) => (

@@ -12,7 +12,7 @@ const C: f64 = 20e-6;
 const SMOOTH: f64 = 5e-6;
 
 fn contact() -> Value {
-    json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8, "exponent": 1.0, "damping": 0.0}})
+    json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8, "exponent": 1.0, "restitution": 1.0}})
 }
 
 fn spec(chain: Value, x: Vec<f64>, y: Vec<f64>, a: Vec<f64>) -> Value {

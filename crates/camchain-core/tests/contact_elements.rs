@@ -11,7 +11,7 @@ const P: f64 = 6.35e-3;
 const M: f64 = 2.2e-3;
 
 fn contact(friction: f64) -> Value {
-    json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8, "exponent": 1.0, "damping": 0.3},
+    json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8, "exponent": 1.0, "restitution": 0.8},
            "friction": friction})
 }
 

@@ -37,7 +37,6 @@ from camchain.config.units import (
     Stiffness,
     Time,
     Torque,
-    Velocity,
 )
 
 Point = tuple[Length, Length]
@@ -330,10 +329,20 @@ class GuideConfig(StrictModel):
         return self
 
 
+#: Contact keys of earlier versions, refused with what replaced them.
+OBSOLETE_CONTACT_KEYS = {
+    "impact_speed": "Hunt-Crossley damping is referenced to each contact's own impact speed",
+    "slip_velocity": "friction sticks (an anchor of tangential_stiffness holding up to mu N), "
+    "it has no slip speed",
+}
+
+
 class ContactConfig(StrictModel):
-    """Contact law: k delta^e with Hunt-Crossley damping from a restitution
-    coefficient at a reference impact speed, or RecurDyn's
-    k delta^m1 + c sign(v)|v|^m2 delta^m3 (``exponent`` is m1).
+    """Contact law: k delta^e with Hunt-Crossley damping giving the restitution
+    coefficient at each contact's own impact speed, or RecurDyn's
+    k delta^m1 + c sign(v)|v|^m2 delta^m3 (``exponent`` is m1). Friction
+    sticks up to ``friction`` times the normal force on an anchor of
+    ``tangential_stiffness`` (default: the normal stiffness at 10 um).
 
     The stiffness carries the unit of its law, ``N/m^e``: ``"1e8 N/m"`` for a
     linear law, ``"3.2e10 N/m^1.5"`` for a Hertz-type one; RecurDyn's damping
@@ -342,14 +351,14 @@ class ContactConfig(StrictModel):
     law: Literal["hunt_crossley", "recurdyn"] = "hunt_crossley"
     stiffness: float = Field(1e8, gt=0)  # SI: N/m^exponent
     exponent: float = Field(1.0, gt=0)
-    restitution: float = Field(0.8, ge=0, le=1)
-    impact_speed: Velocity = 1.0
+    #: Hunt-Crossley law; > 0 (0 would need infinite damping).
+    restitution: float = Field(0.8, gt=0, le=1)
     #: RecurDyn law only.
     damping: float = Field(0.0, ge=0)  # SI: N s^m2 / m^(m2 + m3)
     m2: float = Field(1.0, gt=0)
     m3: float = Field(1.0, gt=0)
     friction: float = Field(0.1, ge=0)
-    slip_velocity: Velocity = 1e-3
+    tangential_stiffness: Annotated[Stiffness, Field(gt=0)] | None = None
     max_depth: Length = 0.5e-3
 
     @model_validator(mode="before")
@@ -358,6 +367,9 @@ class ContactConfig(StrictModel):
         if not isinstance(data, dict):
             return data
         data = dict(data)
+        for key, why in OBSOLETE_CONTACT_KEYS.items():
+            if key in data:
+                raise ValueError(f"{key} = {data[key]!r}: no longer used: {why}; remove it")
         law = data.get("law", "hunt_crossley")
         numbers = {}
         for key in ("exponent", "m2", "m3"):
@@ -374,7 +386,7 @@ class ContactConfig(StrictModel):
             if given:
                 raise ValueError(
                     f"{', '.join(given)}: parameters of law = 'recurdyn'; under "
-                    "'hunt_crossley' the damping follows from restitution and impact_speed"
+                    "'hunt_crossley' the damping follows from restitution and each impact's speed"
                 )
         e = numbers["exponent"]
         if "stiffness" in data:

@@ -61,16 +61,17 @@ def resample_periodic(angle, values, n: int = TABLE_POINTS) -> tuple[float, ...]
 
 def contact_law(c: ContactConfig, friction: float | None = None) -> spec.ContactLaw:
     if c.law == "hunt_crossley":
-        # Hunt & Crossley: chi = 3 (1 - e) / (2 v_impact).
-        chi = 1.5 * (1.0 - c.restitution) / c.impact_speed
-        normal: spec.HuntCrossley | spec.RecurDyn = spec.HuntCrossley(c.stiffness, c.exponent, chi)
+        # The core references the damping to each contact's impact speed.
+        normal: spec.HuntCrossley | spec.RecurDyn = spec.HuntCrossley(
+            c.stiffness, c.exponent, c.restitution
+        )
     else:
         normal = spec.RecurDyn(c.stiffness, c.exponent, c.damping, c.m2, c.m3)
     return spec.ContactLaw(
         normal=normal,
         friction=c.friction if friction is None else friction,
-        slip_velocity=c.slip_velocity,
         max_depth=c.max_depth,
+        tangential_stiffness=c.tangential_stiffness,
     )
 
 

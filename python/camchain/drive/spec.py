@@ -213,7 +213,7 @@ class HuntCrossley:
     KIND: ClassVar[str] = "hunt_crossley"
     stiffness: float
     exponent: float
-    damping: float
+    restitution: float
 
 
 @dataclass(frozen=True)
@@ -230,8 +230,8 @@ class RecurDyn:
 class ContactLaw:
     normal: HuntCrossley | RecurDyn
     friction: float
-    slip_velocity: float
     max_depth: float
+    tangential_stiffness: float | None = None
 
 
 @dataclass(frozen=True)

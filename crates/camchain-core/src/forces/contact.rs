@@ -1,5 +1,21 @@
 //! Continuous contact law: penetration-based normal force with damping that
-//! never pulls, and regularised Coulomb friction.
+//! never pulls, and Coulomb friction that sticks.
+//!
+//! Hunt-Crossley (J. Appl. Mech. 42, 1975, 440-445): `f = k d^e (1 + chi d')`
+//! with `chi = alpha(r) / v_impact`, v_impact the normal approach speed of each
+//! contact when it closed (kept in `contact_memory`). With X = d^(e+1)/(e+1)
+//! and the speed scaled by v_impact the impact obeys v dv/dX = -(1 + alpha v)
+//! whatever k, e and the mass, so the restitution r of this law is exactly
+//!     ln((1 + alpha) / (1 - alpha r)) = alpha (1 + r),
+//! solved for alpha here (`damping_factor`); its first-order term about r = 1
+//! is Hunt and Crossley's own alpha = 3 (1 - r) / 2, which gives r = 0.83 for
+//! 0.8 and 0.58 for 0.3.
+//!
+//! Friction: an elastic anchor in the spirit of Cundall and Strack
+//! (Geotechnique 29, 1979, 47-65): the tangential offset u of the two material
+//! points that met, against a spring k_t, up to mu N, beyond which the anchor
+//! slips to the Coulomb limit. A resting contact holds its load with zero
+//! creep; a sliding one carries mu N.
 
 use serde::Deserialize;
 
@@ -8,11 +24,12 @@ use crate::error::ModelError;
 #[derive(Deserialize, Clone, Debug)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum NormalLaw {
-    /// `f = k delta^e (1 + chi d(delta)/dt)`, chi [s/m] (Hunt-Crossley).
+    /// `f = k delta^e (1 + chi d(delta)/dt)`, chi = alpha(restitution) /
+    /// v_impact (Hunt-Crossley, module text).
     HuntCrossley {
         stiffness: f64,
         exponent: f64,
-        damping: f64,
+        restitution: f64,
     },
     /// RecurDyn chain toolkit: `f = k delta^m1 + c sign(v) |v|^m2 delta^m3`, v = d(delta)/dt.
     RecurDyn {
@@ -31,16 +48,56 @@ pub struct ContactLaw {
     /// Coulomb coefficient.
     #[serde(default)]
     pub friction: f64,
-    /// Slip speed over which friction rises to its Coulomb value [m/s].
-    #[serde(default = "default_slip")]
-    pub slip_velocity: f64,
+    /// Stiffness of the friction anchor [N/m]; default the normal tangent
+    /// stiffness at `REFERENCE_DEPTH` (then it leaves the step rule as it is).
+    #[serde(default)]
+    pub tangential_stiffness: Option<f64>,
     /// Deeper points are taken to be on the far side of the body and ignored [m].
     #[serde(default = "default_depth")]
     pub max_depth: f64,
+    /// Compiled: Hunt-Crossley alpha of the restitution (chi v_impact), 0 for RecurDyn.
+    #[serde(skip)]
+    pub damping_factor: f64,
+    /// Compiled: the anchor stiffness in use [N/m].
+    #[serde(skip)]
+    pub anchor_stiffness: f64,
+    /// Set by the simulation: the largest damping coefficient chi k delta^e
+    /// [N s/m] a contact may reach (`Model::cap_contact_damping`).
+    #[serde(skip, default = "unbounded")]
+    pub damping_cap: f64,
 }
 
-fn default_slip() -> f64 {
-    1e-3
+fn unbounded() -> f64 {
+    f64::INFINITY
+}
+
+/// Approach speeds below this are taken as this at a contact's onset [m/s]:
+/// only a guard against dividing by zero; at such speeds the damping cap rules.
+pub const MIN_IMPACT_SPEED: f64 = 1e-9;
+
+/// Hunt-Crossley alpha = chi v_impact giving restitution r in (0, 1]: the
+/// root in (0, 1/r) of ln((1 + alpha) / (1 - alpha r)) = alpha (1 + r).
+pub fn damping_factor(r: f64) -> f64 {
+    if 1.0 - r < 1e-4 {
+        // The series about r = 1 (the root's leading terms, within 1e-7 of it
+        // here, where the bisection below loses digits: g ~ alpha^3).
+        return 3.0 * (1.0 - r) / (2.0 * (1.0 - r + r * r));
+    }
+    let g = |a: f64| a.ln_1p() - (-a * r).ln_1p() - a * (1.0 + r);
+    // g < 0 just above 0 (g ~ -(1 - r^2) a^2 / 2) and -> +inf at 1/r.
+    let (mut lo, mut hi) = (0.0, 1.0 / r);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if g(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 fn default_depth() -> f64 {
@@ -60,7 +117,8 @@ fn pow(x: f64, e: f64) -> f64 {
 }
 
 impl ContactLaw {
-    pub fn validate(&self, name: &str) -> Result<(), ModelError> {
+    /// Check the parameters (named as `name.field`) and fill the compiled ones.
+    pub fn compiled(mut self, name: &str) -> Result<ContactLaw, ModelError> {
         let check = |what: &str, v: f64, zero_ok: bool| {
             if v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0)) {
                 Ok(())
@@ -75,11 +133,17 @@ impl ContactLaw {
             NormalLaw::HuntCrossley {
                 stiffness,
                 exponent,
-                damping,
+                restitution,
             } => {
                 check("normal.stiffness", stiffness, false)?;
                 check("normal.exponent", exponent, false)?;
-                check("normal.damping", damping, true)?;
+                if !(restitution > 0.0 && restitution <= 1.0) {
+                    return Err(ModelError(format!(
+                        "{name}.normal.restitution = {restitution}: must be in (0, 1] \
+                         (0 would need infinite damping)"
+                    )));
+                }
+                self.damping_factor = damping_factor(restitution);
             }
             NormalLaw::RecurDyn {
                 stiffness,
@@ -97,19 +161,30 @@ impl ContactLaw {
             }
         }
         check("friction", self.friction, true)?;
-        check("slip_velocity", self.slip_velocity, false)?;
-        check("max_depth", self.max_depth, false)
+        if let Some(k) = self.tangential_stiffness {
+            check("tangential_stiffness", k, false)?;
+        }
+        self.anchor_stiffness = self
+            .tangential_stiffness
+            .unwrap_or_else(|| self.linear_stiffness());
+        check("max_depth", self.max_depth, false)?;
+        Ok(self)
     }
 
-    /// Normal force for penetration `depth` > 0 growing at `rate`; never negative.
+    /// Normal force for penetration `depth` > 0 growing at `rate`, of a contact
+    /// that closed at `impact_speed` (>= MIN_IMPACT_SPEED); never negative.
     #[inline(always)]
-    pub fn normal_force(&self, depth: f64, rate: f64) -> f64 {
+    pub fn normal_force(&self, depth: f64, rate: f64, impact_speed: f64) -> f64 {
         let f = match self.normal {
             NormalLaw::HuntCrossley {
                 stiffness,
                 exponent,
-                damping,
-            } => stiffness * pow(depth, exponent) * (1.0 + damping * rate),
+                ..
+            } => {
+                let elastic = stiffness * pow(depth, exponent);
+                let c = (self.damping_factor / impact_speed * elastic).min(self.damping_cap);
+                elastic + c * rate
+            }
             NormalLaw::RecurDyn {
                 stiffness,
                 m1,
@@ -124,13 +199,21 @@ impl ContactLaw {
         f.max(0.0)
     }
 
-    /// Friction force along the slip direction, for normal force `fn_` and slip speed `slip`.
+    /// Friction force on the link along the tangent for normal force `fn_` and
+    /// anchor offset `u` (link point minus body point along the tangent): the
+    /// anchor spring up to mu N; beyond it the Coulomb force and the offset the
+    /// anchor slips to.
     #[inline(always)]
-    pub fn friction_force(&self, fn_: f64, slip: f64) -> f64 {
-        if self.friction == 0.0 {
-            return 0.0;
+    pub fn friction_force(&self, fn_: f64, u: f64) -> (f64, Option<f64>) {
+        let k = self.anchor_stiffness;
+        let held = -k * u;
+        let limit = self.friction * fn_;
+        if held.abs() <= limit {
+            (held, None)
+        } else {
+            let f = limit.copysign(held);
+            (f, Some(-f / k))
         }
-        -self.friction * fn_ * slip / (slip * slip + self.slip_velocity * self.slip_velocity).sqrt()
     }
 
     /// Elastic energy stored at penetration `depth` [J].
@@ -165,47 +248,88 @@ impl ContactLaw {
 mod tests {
     use super::*;
 
-    fn linear(k: f64, chi: f64) -> ContactLaw {
+    fn linear(k: f64, restitution: f64) -> ContactLaw {
         ContactLaw {
             normal: NormalLaw::HuntCrossley {
                 stiffness: k,
                 exponent: 1.0,
-                damping: chi,
+                restitution,
             },
             friction: 0.1,
-            slip_velocity: 1e-3,
+            tangential_stiffness: None,
             max_depth: 1e-3,
+            damping_factor: 0.0,
+            anchor_stiffness: 0.0,
+            damping_cap: f64::INFINITY,
         }
+        .compiled("c")
+        .unwrap()
     }
 
     #[test]
     fn linear_spring_force_and_energy() {
-        let c = linear(1e8, 0.0);
-        assert!((c.normal_force(1e-5, 0.0) - 1e3).abs() < 1e-9);
+        let c = linear(1e8, 1.0);
+        assert!((c.normal_force(1e-5, 0.0, 1.0) - 1e3).abs() < 1e-9);
         assert!((c.energy(1e-5) - 0.5 * 1e8 * 1e-10).abs() < 1e-15);
         assert!((c.linear_stiffness() - 1e8).abs() < 1e-6);
+        assert_eq!(c.anchor_stiffness, 1e8);
+    }
+
+    #[test]
+    fn damping_factor_solves_the_restitution_relation() {
+        for r in [0.05, 0.3, 0.5, 0.8, 0.95, 0.999, 0.9999999, 1.0] {
+            let a = damping_factor(r);
+            // The relation changes sign across alpha (to 1e-6: near r = 1 it is
+            // flat, g ~ alpha^3).
+            let g = |a: f64| a.ln_1p() - (-a * r).ln_1p() - a * (1.0 + r);
+            if r < 1.0 - 1e-4 {
+                let up = a * (1.0 + 1e-6);
+                assert!(g(a * (1.0 - 1e-6)) < 0.0, "r {r}: {a}");
+                assert!(up * r >= 1.0 || g(up) > 0.0, "r {r}: {a}");
+            }
+        }
+        // Hunt and Crossley's first-order alpha near r = 1; 0.3731 at 0.8.
+        assert!((damping_factor(0.99) / (1.5 * 0.01) - 1.0).abs() < 0.02);
+        // The series branch joins the root.
+        let (below, above) = (damping_factor(1.0 - 1.01e-4), damping_factor(1.0 - 0.99e-4));
+        assert!((below / above - 1.01 / 0.99).abs() < 1e-5);
+        assert!((damping_factor(0.8) - 0.3731).abs() < 1e-4);
+        assert_eq!(damping_factor(1.0), 0.0);
+        // Low restitution: alpha -> 1 / r (1 - alpha r ~ e^(-1/r) underflows).
+        assert!((damping_factor(0.01) * 0.01 - 1.0).abs() < 1e-12);
     }
 
     #[test]
     fn bad_parameters_are_named_with_their_value_and_rule() {
-        let mut c = linear(1e8, 0.0);
-        c.slip_velocity = 0.0;
-        let e = c.validate("tooth_contact").unwrap_err().0;
-        assert_eq!(e, "tooth_contact.slip_velocity = 0: must be finite and > 0");
-        c = linear(1e8, -1.0);
-        let e = c.validate("guide_contact").unwrap_err().0;
+        let mut c = linear(1e8, 1.0);
+        c.tangential_stiffness = Some(0.0);
+        let e = c.compiled("tooth_contact").unwrap_err().0;
         assert_eq!(
             e,
-            "guide_contact.normal.damping = -1: must be finite and >= 0"
+            "tooth_contact.tangential_stiffness = 0: must be finite and > 0"
         );
+        let mut c = linear(1e8, 1.0);
+        c.normal = NormalLaw::HuntCrossley {
+            stiffness: 1e8,
+            exponent: 1.0,
+            restitution: 0.0,
+        };
+        let e = c.compiled("guide_contact").unwrap_err().0;
+        assert!(e.starts_with("guide_contact.normal.restitution = 0: must be in (0, 1]"));
     }
 
     #[test]
-    fn damping_never_pulls() {
-        let c = linear(1e8, 10.0);
+    fn damping_never_pulls_and_is_capped() {
+        let mut c = linear(1e8, 0.5);
         // Separating fast: elastic + damping would be negative.
-        assert_eq!(c.normal_force(1e-6, -1.0), 0.0);
-        assert!(c.normal_force(1e-6, 1.0) > c.normal_force(1e-6, 0.0));
+        assert_eq!(c.normal_force(1e-6, -10.0, 1.0), 0.0);
+        assert!(c.normal_force(1e-6, 1.0, 1.0) > c.normal_force(1e-6, 0.0, 1.0));
+        // A slower impact is damped harder, up to the cap.
+        let chi = damping_factor(0.5);
+        let f = |c: &ContactLaw, v0: f64| c.normal_force(1e-6, 1e-3, v0) - 100.0;
+        assert!((f(&c, 0.1) - chi / 0.1 * 100.0 * 1e-3).abs() < 1e-9);
+        c.damping_cap = 50.0;
+        assert!((f(&c, 1e-3) - 50.0 * 1e-3).abs() < 1e-9);
         let r = ContactLaw {
             normal: NormalLaw::RecurDyn {
                 stiffness: 1e8,
@@ -214,10 +338,12 @@ mod tests {
                 m2: 1.0,
                 m3: 1.0,
             },
-            ..linear(1.0, 0.0)
-        };
-        assert_eq!(r.normal_force(1e-6, -1e5), 0.0);
-        assert!((r.normal_force(1e-6, -1e3) - 90.0).abs() < 1e-9);
+            ..linear(1.0, 1.0)
+        }
+        .compiled("r")
+        .unwrap();
+        assert_eq!(r.normal_force(1e-6, -1e5, 1.0), 0.0);
+        assert!((r.normal_force(1e-6, -1e3, 1.0) - 90.0).abs() < 1e-9);
     }
 
     #[test]
@@ -228,20 +354,28 @@ mod tests {
             normal: NormalLaw::HuntCrossley {
                 stiffness: k15,
                 exponent: 1.5,
-                damping: 0.0,
+                restitution: 1.0,
             },
-            ..linear(1.0, 0.0)
-        };
-        assert!((h.normal_force(10e-6, 0.0) - 1e3).abs() < 1e-6);
+            ..linear(1.0, 1.0)
+        }
+        .compiled("h")
+        .unwrap();
+        assert!((h.normal_force(10e-6, 0.0, 1.0) - 1e3).abs() < 1e-6);
         assert!((h.linear_stiffness() - 1.5e8).abs() < 1e-2);
+        assert!((h.anchor_stiffness - 1.5e8).abs() < 1e-2);
     }
 
     #[test]
-    fn friction_is_coulomb_beyond_the_slip_speed_and_opposes_slip() {
-        let c = linear(1e8, 0.0);
-        let f = c.friction_force(100.0, 1.0);
-        assert!((f + 10.0).abs() < 1e-4);
-        assert!(c.friction_force(100.0, -1.0) > 9.99);
-        assert_eq!(c.friction_force(100.0, 0.0), 0.0);
+    fn friction_holds_up_to_coulomb_then_slips_to_it() {
+        let c = linear(1e8, 1.0);
+        // Held: the anchor spring, opposing the offset.
+        assert_eq!(c.friction_force(100.0, 5e-8), (-5.0, None));
+        // Past mu N: the Coulomb force, the anchor moved to where it holds it.
+        let (f, u) = c.friction_force(100.0, -1e-6);
+        assert_eq!(f, 10.0);
+        assert!((u.unwrap() + 1e-7).abs() < 1e-20);
+        let mut free = linear(1e8, 1.0);
+        free.friction = 0.0;
+        assert_eq!(free.friction_force(100.0, 1e-6).0, 0.0);
     }
 }

@@ -19,4 +19,7 @@ pub struct Contact {
     pub normal: [f64; 2],
     /// Penetration depth [m], > 0.
     pub depth: f64,
+    /// Which corner made it, where a pair has several (`pair::edge_edge`: 0, 1
+    /// the link edge's ends, 2, 3 the other edge's), else 0.
+    pub vertex: u8,
 }

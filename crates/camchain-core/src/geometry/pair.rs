@@ -43,24 +43,26 @@ impl Edge {
 #[inline]
 pub fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
     let mut n = 0;
-    for t in [link.t0, link.t1] {
+    for (vertex, t) in [(0, link.t0), (1, link.t1)] {
         let p = link.at(t);
         if let Some(depth) = body.depth_of(p, max_depth) {
             out[n] = Contact {
                 point: p,
                 normal: body.normal,
                 depth,
+                vertex,
             };
             n += 1;
         }
     }
-    for t in [body.t0, body.t1] {
+    for (vertex, t) in [(2, body.t0), (3, body.t1)] {
         let p = body.at(t);
         if let Some(depth) = link.depth_of(p, max_depth) {
             out[n] = Contact {
                 point: p,
                 normal: scale(link.normal, -1.0),
                 depth,
+                vertex,
             };
             n += 1;
         }
@@ -86,6 +88,7 @@ pub fn circle_edge(c: [f64; 2], r: f64, body: &Edge, max_depth: f64) -> Option<C
         point: c,
         normal: body.normal,
         depth,
+        vertex: 0,
     })
 }
 
@@ -115,6 +118,7 @@ pub fn circle_in_arc(
         point: c,
         normal: scale(rel, -1.0 / d),
         depth,
+        vertex: 0,
     })
 }
 
@@ -144,6 +148,7 @@ pub fn point_convex_arc(
         point: p,
         normal: scale(rel, 1.0 / d),
         depth: radius - d,
+        vertex: 0,
     })
 }
 

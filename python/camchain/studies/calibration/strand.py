@@ -51,7 +51,7 @@ def strand_spec(
 ) -> dict:
     """Core model spec (SI) of an open strand anchored at the origin."""
     contact = {
-        "normal": {"kind": "hunt_crossley", "stiffness": 1e8, "exponent": 1.0, "damping": 0.0}
+        "normal": {"kind": "hunt_crossley", "stiffness": 1e8, "exponent": 1.0, "restitution": 1.0}
     }
     return {
         "chain": {
