@@ -18,13 +18,15 @@ peak's confidence interval over the halvings).
 
     .venv/bin/python benchmarks/peak_convergence.py [--rpm 6000] [--runs 6] [--revs 16]
         [--safety 0.5,0.25] [--tensioner hydraulic|spring]
-        [--physics frictionless|elastic|frictionless-elastic|soft-contacts]
+        [--physics frictionless|no-contact-friction|no-pin-friction|undamped-bushings|
+                   elastic|frictionless-elastic|soft-contacts]
         [--sample-interval 20e-6]
         [--save runs.json]
 
-``--physics`` switches off joint and contact friction, or Hunt-Crossley
-contact damping (restitution 1), or makes the tooth and guide contacts 4x
-softer, to find which part of the model moves with the step.
+``--physics`` switches off friction (all, tooth and guide contacts only, or
+pins only), bushing damping or Hunt-Crossley contact damping (restitution 1),
+or makes the tooth and guide contacts 4x softer, to find which part of the
+model moves with the step.
 """
 
 from __future__ import annotations
@@ -46,6 +48,9 @@ TOLERANCE = {"rms_N": 0.01, "peak_N": 0.02}
 #: Text edits of tw550.toml per --physics variant: (old, new, expected count).
 PHYSICS = {
     "frictionless": [("friction = 0.1", "friction = 0.0", 3)],
+    "no-contact-friction": [("\nfriction = 0.1", "\nfriction = 0.0", 2)],
+    "no-pin-friction": [("pin_friction = 0.1", "pin_friction = 0.0", 1)],
+    "undamped-bushings": [('damping = "50 N s/m"', 'damping = "0 N s/m"', 1)],
     "elastic": [("restitution = 0.8", "restitution = 1.0", 2)],
     # Tooth and guide contacts 4x softer: the impacts last twice as long.
     "soft-contacts": [('stiffness = "1e8 N/m"', 'stiffness = "2.5e7 N/m"', 2)],

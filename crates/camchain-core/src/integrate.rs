@@ -40,11 +40,11 @@ use crate::state;
 /// benchmarks/peak_convergence.py):
 /// halving it keeps span RMS within 1 % and the per-turn peak figures within
 /// 2 % (tests/test_drive_step_convergence.py). Safety 1.0 passes that halving
-/// test too but sits 1.5 % low on RMS at 1000 rpm (hydraulic chamber
-/// pressure, integrated to first order) and 1.8 % low on the tight-span peak
-/// at 6000 rpm against safety 0.25: the change per halving does not shrink
-/// above 0.25, so the halving test alone understates the error there. Runs
-/// stay stable to 1.2x the limit (the bound is conservative).
+/// test too but sits 1.5 % low on RMS at 1000 rpm (the explicit regularised
+/// contact friction: without it the change vanishes) and 1.8 % low on the
+/// tight-span peak at 6000 rpm against safety 0.25: the change per halving
+/// does not shrink above 0.25, so the halving test alone understates the
+/// error there. Runs stay stable to 1.2x the limit (the bound is conservative).
 pub const DEFAULT_SAFETY: f64 = 0.5;
 
 /// The step the solver uses and why.
