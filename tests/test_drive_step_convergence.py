@@ -31,8 +31,11 @@ from camchain.engine import compile_engine, parse_config, read_config_text
 
 TOLERANCE = {"rms_N": 0.01, "peak_N": 0.02}
 RPM = 6000.0
-RUNS = 6
-REVS = 16
+#: 12 short runs, not 6 long ones: the RMS of a run at the finer step wanders by
+#: ~0.5 % from run to run (a slow state), so more runs narrow its interval more
+#: than longer ones, for the same CPU (about 40 s in all).
+RUNS = 12
+REVS = 8
 
 
 def _ensemble(model, safety: float) -> tuple[list[dict], float]:
