@@ -42,22 +42,21 @@ fn offset(pa: [f64; 2], pb: [f64; 2]) -> [f64; 3] {
 }
 
 /// Radial bushing of joint b, pin offset `[r, ux, uy]` from `offset`, the
-/// pin behind moving at `va` on a body with axis (`ca`, `sa`): the terms on
-/// both links (the torque on the body behind about link a's centre) and the
+/// pin behind moving at `va` on a body with axis (`ca`, `sa`), the rear pin
+/// of link b (axis `cb`, `sb`) at `vb`: the terms on both links (the torque on the body behind about link a's centre) and the
 /// joint's tension. Coincident pins have no direction and no force: nothing
 /// reaches b, a zero force is taken off a (as the joint loop did).
 #[inline(always)]
 fn radial(
     m: &Model,
-    v: &Views,
     [r, ux, uy]: [f64; 3],
-    va: [f64; 2],
+    (va, vb): ([f64; 2], [f64; 2]),
     (ca, sa): (f64, f64),
+    (cb, sb): (f64, f64),
     b: usize,
     extremes: &mut Extremes,
 ) -> (JointTerms, f64) {
     let hp = m.half_pitch;
-    let (vb, cb, sb) = (v.rear_v[b], v.cs[b], v.sn[b]);
     let (ax, ay) = (hp * ca, hp * sa);
     if r < 1e-15 {
         let (fx, fy) = (0.0, 0.0);
@@ -147,12 +146,26 @@ fn joint_pass(m: &Model, d: &mut Data) {
     for ((axis, pa), pb) in axes[1..].iter_mut().zip(v.front).zip(&v.rear[1..]) {
         *axis = offset(*pa, *pb);
     }
-    let first = if m.closed { 0 } else { 1 };
-    for b in first..n {
-        let a = if b == 0 { n - 1 } else { b - 1 };
-        let (t, f) = radial(m, v, axes[b], v.front_v[a], (v.cs[a], v.sn[a]), b, extremes);
-        terms[b] = t;
-        tension[b] = f;
+    if m.closed {
+        let (va, vb) = (v.front_v[n - 1], v.rear_v[0]);
+        let (ca, cb) = ((v.cs[n - 1], v.sn[n - 1]), (v.cs[0], v.sn[0]));
+        (terms[0], tension[0]) = radial(m, axes[0], (va, vb), ca, cb, 0, extremes);
+    }
+    // Joints 1.. as pairs (link behind, link ahead) of shifted views.
+    let (va, vb) = (&v.front_v[..n - 1], &v.rear_v[1..]);
+    let (ca, sa, cb, sb) = (&v.cs[..n - 1], &v.sn[..n - 1], &v.cs[1..], &v.sn[1..]);
+    for k in 0..n - 1 {
+        let b = k + 1;
+        let (t, f) = radial(
+            m,
+            axes[b],
+            (va[k], vb[k]),
+            (ca[k], sa[k]),
+            (cb[k], sb[k]),
+            b,
+            extremes,
+        );
+        (terms[b], tension[b]) = (t, f);
     }
     if turns_on {
         if m.closed {
@@ -167,7 +180,8 @@ fn joint_pass(m: &Model, d: &mut Data) {
         (terms[0], tension[0]) = match m.anchor {
             Some(p) => {
                 let axis = offset(p, v.rear[0]);
-                let (mut t, f) = radial(m, v, axis, [0.0, 0.0], (v.cs[0], v.sn[0]), 0, extremes);
+                let c0 = (v.cs[0], v.sn[0]);
+                let (mut t, f) = radial(m, axis, ([0.0, 0.0], v.rear_v[0]), c0, c0, 0, extremes);
                 t.front = [-0.0; 3];
                 (t, f)
             }
