@@ -30,13 +30,14 @@ pub type Step = fn(&Model, &mut Data, f64) -> bool;
 /// `examples/kernels.rs` times against each other.
 pub const VARIANTS: &[(&str, Step)] = &[
     ("reference", |m, d, dt| step_with(m, d, dt, evaluate)),
+    (
+        "detection on slices, last tooth kept (main at 05:27)",
+        |m, d, dt| step_with(m, d, dt, with_new_detection),
+    ),
     ("two-pass bushings", |m, d, dt| {
         step_with(m, d, dt, with_two_pass_bushings)
     }),
-    ("detection on slices, last tooth kept", |m, d, dt| {
-        step_with(m, d, dt, with_new_detection)
-    }),
-    ("kinematics without bounds checks", integrate::step),
+    ("kinematics without bounds checks (today)", integrate::step),
 ];
 
 /// The evaluation with stages `kinematics`, `bushings`, tooth and guide
@@ -63,18 +64,18 @@ fn evaluate_stages(
     guide_and_sprocket_motion(m, d);
 }
 
-fn with_two_pass_bushings(m: &Model, d: &mut Data) {
+fn with_new_detection(m: &Model, d: &mut Data) {
     evaluate_stages(
         m,
         d,
         kinematics,
-        joints::bushings,
-        detect_tooth_contacts,
-        detect_guide_contacts,
+        bushings,
+        contacts::detect_tooth_contacts,
+        contacts::detect_guide_contacts,
     );
 }
 
-fn with_new_detection(m: &Model, d: &mut Data) {
+fn with_two_pass_bushings(m: &Model, d: &mut Data) {
     evaluate_stages(
         m,
         d,
