@@ -43,8 +43,8 @@ fn offset(pa: [f64; 2], pb: [f64; 2]) -> [f64; 3] {
 
 /// Radial bushing of joint b, pin offset `[r, ux, uy]` from `offset`, the
 /// pin behind moving at `va` on a body with axis (`ca`, `sa`), the rear pin
-/// of link b (axis `cb`, `sb`) at `vb`: the terms on both links (the torque on the body behind about link a's centre) and the
-/// joint's tension. Coincident pins have no direction and no force: nothing
+/// of link b (axis `cb`, `sb`) at `vb`: the terms on both links (the torque
+/// on the body behind about link a's centre) and the joint's tension. Coincident pins have no direction and no force: nothing
 /// reaches b, a zero force is taken off a (as the joint loop did).
 #[inline(always)]
 fn radial(
