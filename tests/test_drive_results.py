@@ -109,10 +109,12 @@ def test_sliding_sprocket_position_and_force_are_in_the_results(short_run, model
     assert np.all(short_run["tooth_force"].values > 0.0)
 
 
-def test_a_preload_that_did_not_converge_is_reported_on_stderr(model, monkeypatch, capsys):
+def test_a_preload_that_did_not_converge_is_reported_on_stderr(monkeypatch, capsys):
     from camchain.drive import run
 
-    monkeypatch.setattr(run, "RELAX_TIME", 1e-4)  # a few steps: far from converged
+    # The geometric wrap, not at rest, and a few steps: far from converged.
+    model = compile_drive(two_sprocket_drive(load_torque="2 N m", tensioned=True), at_rest=False)
+    monkeypatch.setattr(run, "RELAX_TIME", 1e-4)
     ds = simulate(model, t_end=0.011, settle_time=0.01, progress=False)
     assert ds.attrs["preload_converged"] == 0
     err = capsys.readouterr().err

@@ -70,6 +70,10 @@ def linearisation(sim: Simulation) -> dict[str, npt.NDArray[np.float64] | list]:
     entries move freely (free) and which are first-order states (first_order)."""
 
 def state_rates(
-    sim: Simulation, q: npt.NDArray[np.float64], v: npt.NDArray[np.float64]
+    sim: Simulation,
+    q: npt.NDArray[np.float64],
+    v: npt.NDArray[np.float64],
+    frictionless: bool = False,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """(dq/dt, dv/dt) at positions q and velocities v (the simulation is left there)."""
+    """(dq/dt, dv/dt) at positions q and velocities v, without contact and pin
+    friction if `frictionless` (the simulation is left there)."""

@@ -24,7 +24,9 @@ pub struct Relaxed {
 /// the path picks one (tw550: joint tensions 4 N apart, 25 N at one joint,
 /// for rates 500 and 2000 /s); without it the rest is the one equilibrium of
 /// the other forces.
-/// The friction anchors then start at the rest state.
+/// The friction anchors then start at the rest state. A state already at
+/// rest (the assembly at rest: links still, and no link force that the
+/// damping would turn into a speed above `speed_tol`) takes no step.
 pub fn relax(
     m: &Model,
     d: &mut Data,
@@ -44,8 +46,14 @@ pub fn relax(
             .map(|i| (vx[i].powi(2) + vy[i].powi(2)).sqrt())
             .fold(0.0, f64::max)
     };
+    let (fx, fy, _) = links(&m.layout, &d.f);
+    let max_link_force = (0..m.n_links)
+        .map(|i| (fx[i].powi(2) + fy[i].powi(2)).sqrt())
+        .fold(0.0, f64::max);
+    let at_rest =
+        max_link_speed(d) < speed_tol && max_link_force < damping_rate * speed_tol * m.link_mass;
     let mut n = 0;
-    while n < max_steps {
+    while n < max_steps && !at_rest {
         if !step(m, d, dt) {
             break;
         }

@@ -201,8 +201,11 @@ impl Data {
             (&l.sprocket_angle, &init.sprocket_angle),
             (&l.guide_angle, &init.guide_angle),
             (&l.plunger_x, &init.plunger_x),
+            (&l.sprocket_slide, &init.sprocket_slide),
         ] {
-            q[range.clone()].copy_from_slice(v);
+            if !v.is_empty() || range.is_empty() {
+                q[range.clone()].copy_from_slice(v);
+            }
         }
         Data {
             time: 0.0,

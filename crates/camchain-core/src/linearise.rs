@@ -29,12 +29,23 @@ pub fn free_states(m: &Model) -> Vec<bool> {
 
 /// (dq/dt, dv/dt) at positions `q` and velocities `v`, with the time and the
 /// drivers as in `d` (a first-order state's rate is in dq/dt, its dv/dt is 0).
-/// `d` is left at that state with its forces evaluated.
-pub fn rates(m: &Model, d: &mut Data, q: &[f64], v: &[f64]) -> (Vec<f64>, Vec<f64>) {
+/// `frictionless`: without contact and pin friction, whose sticking anchors
+/// depend on the path (the static solve's equilibrium of the other forces,
+/// as the pre-load's). `d` is left at that state with its forces evaluated.
+pub fn rates(
+    m: &Model,
+    d: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    frictionless: bool,
+) -> (Vec<f64>, Vec<f64>) {
     d.q.copy_from_slice(q);
     d.v.copy_from_slice(v);
     d.sync_orientation();
+    let friction_was = d.frictionless;
+    d.frictionless = frictionless;
     evaluate(m, d);
+    d.frictionless = friction_was;
     let mut dq = d.v.clone();
     let mut dv = vec![0.0; d.f.len()];
     for b in &m.layout.blocks {

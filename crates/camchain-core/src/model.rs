@@ -183,6 +183,14 @@ impl Model {
             ));
         }
         all_finite("initial.sprocket_angle", &init.sprocket_angle)?;
+        if !init.sprocket_slide.is_empty() && init.sprocket_slide.len() != spec.sprockets.len() {
+            return err(format!(
+                "initial.sprocket_slide has {} values for {} sprockets",
+                init.sprocket_slide.len(),
+                spec.sprockets.len()
+            ));
+        }
+        all_finite("initial.sprocket_slide", &init.sprocket_slide)?;
 
         let sprockets = spec
             .sprockets

@@ -146,6 +146,9 @@ pub struct InitialSpec {
     pub guide_angle: Vec<f64>,
     #[serde(default)]
     pub plunger_x: Vec<f64>,
+    /// Slide of each sprocket along its slider (empty: all 0, the drawn centres).
+    #[serde(default)]
+    pub sprocket_slide: Vec<f64>,
 }
 
 #[derive(Deserialize, Clone, Debug)]

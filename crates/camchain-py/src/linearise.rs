@@ -39,13 +39,16 @@ pub fn linearisation<'py>(
 /// A pair of state vectors for Python.
 type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// (dq/dt, dv/dt) at positions q and velocities v; the simulation is left there.
+/// (dq/dt, dv/dt) at positions q and velocities v, without friction if
+/// `frictionless`; the simulation is left there.
 #[pyfunction]
+#[pyo3(signature = (sim, q, v, frictionless=false))]
 pub fn state_rates<'py>(
     py: Python<'py>,
     mut sim: PyRefMut<'py, Simulation>,
     q: Vec<f64>,
     v: Vec<f64>,
+    frictionless: bool,
 ) -> PyResult<Pair<'py>> {
     let n = sim.inner.model.layout.len;
     if q.len() != n || v.len() != n {
@@ -56,7 +59,7 @@ pub fn state_rates<'py>(
         )));
     }
     let inner = &mut sim.inner;
-    let (dq, dv) = rates(&inner.model, &mut inner.data, &q, &v);
+    let (dq, dv) = rates(&inner.model, &mut inner.data, &q, &v, frictionless);
     inner.state_changed();
     Ok((PyArray1::from_vec(py, dq), PyArray1::from_vec(py, dv)))
 }

@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol
 
 import numpy as np
 
+from camchain._core import Simulation
 from camchain.config.base import ConfigError
 from camchain.config.drive import (
     ChainConfig,
@@ -21,6 +22,7 @@ from camchain.config.drive import (
     TensionerConfig,
 )
 from camchain.drive import spec
+from camchain.drive.equilibrium import Rest, rest_note, rest_state, wrap_at_rest
 from camchain.drive.layout import Wrap, assemble, guide_arc, interior_point, pitch_radius
 from camchain.drive.tensioner import law_spec
 
@@ -32,6 +34,9 @@ TABLE_POINTS = 3600
 #: covered every tension below 250 N on tw550, so a static 125 N joint had 0.71 k);
 #: at c/20 it ends at 50 N, under every span's tension at rest.
 SMOOTHING_SHARE = 0.05
+
+#: A plunger at rest this far [m] past a stop is on it (the stop contact gives).
+STOP_TOLERANCE = 1e-4
 
 
 class CamLoad(Protocol):
@@ -231,20 +236,23 @@ def initial_spec(wrap: Wrap) -> spec.Initial:
         sprocket_angle=tuple(wrap.sprocket_angle),
         guide_angle=tuple(wrap.guide_angle),
         plunger_x=tuple(wrap.plunger_x),
+        sprocket_slide=tuple(wrap.sprocket_slide),
     )
 
 
-def check_plunger(t: TensionerConfig, x: float) -> str:
-    """The assembled plunger position, checked loosely; its note. The assembled
-    wrap is the taut path before the pre-load, which lets the plunger out by a
-    few mm (the chain stretches under the static tension): only a plunger a
-    whole stroke off is a layout error. Where it rests is noted by the run."""
-    if not -t.stroke <= x <= 2 * t.stroke:
+def check_plunger(t: TensionerConfig, x: float, at_rest: bool) -> str:
+    """The assembled plunger position, checked; its note. At rest the plunger
+    lies within its stroke or on a stop (noted by the run); the taut
+    geometric wrap, before the chain settles and stretches, is only checked
+    to within a stroke either side."""
+    slack = 0.0 if at_rest else t.stroke
+    if not -slack - STOP_TOLERANCE <= x <= t.stroke + slack + STOP_TOLERANCE:
+        where = "at rest" if at_rest else "before it settles"
         raise ConfigError(
-            f"tensioner '{t.name}': the assembled chain puts the plunger at "
-            f"{x * 1e3:.2f} mm, a stroke or more outside [0, {t.stroke * 1e3:g}] mm; "
-            "change installed_extension or installed_position, the link count or the "
-            "sprocket centres"
+            f"tensioner '{t.name}': the assembled chain puts the plunger {where} at "
+            f"{x * 1e3:.2f} mm, outside its stroke [0, {t.stroke * 1e3:g}] mm"
+            f"{'' if at_rest else ' by more than a stroke'}; change installed_extension or "
+            "installed_position, the link count or the sprocket centres"
         )
     return f"tensioner '{t.name}': assembled with the plunger at {x * 1e3:.2f} mm"
 
@@ -259,6 +267,8 @@ class DriveModel:
     notes: list[str] = field(default_factory=list)
     #: TOML of the engine whose [drive] this is (None for a drive alone).
     engine_config_text: str | None = None
+    #: How the wrap was brought to rest (None: the geometric wrap).
+    rest: Rest | None = None
 
     @property
     def n_links(self) -> int:
@@ -307,8 +317,11 @@ def _cam_loads(cam_loads: Mapping[str, CamLoad] | Iterable[CamLoad] | None) -> d
 def compile_drive(
     cfg: DriveConfig,
     cam_loads: Mapping[str, CamLoad] | Iterable[CamLoad] | None = None,
+    at_rest: bool = True,
 ) -> DriveModel:
-    """Assemble the initial wrap and compile the typed core model spec."""
+    """Assemble the initial wrap and compile the typed core model spec. The
+    wrap is the chain at rest (`camchain.drive.equilibrium`) unless `at_rest`
+    is false (the taut geometric wrap the rest state starts from)."""
     loads = _cam_loads(cam_loads)
     wrap = assemble(cfg)
     notes = [f"assembled: path {wrap.path_length * 1e3:.2f} mm, touching {', '.join(wrap.touched)}"]
@@ -321,7 +334,6 @@ def compile_drive(
         )
         for i, s in enumerate(cfg.sprockets)
     )
-    notes += [check_plunger(t, x) for t, x in zip(cfg.tensioners, wrap.plunger_x, strict=True)]
     inside = interior_point(cfg)
     model_spec = spec.ModelSpec(
         chain=chain_spec(cfg.chain),
@@ -335,4 +347,16 @@ def compile_drive(
         plunger_contact=contact_law(cfg.plunger_contact or cfg.guide_contact, friction=0.0),
         initial=initial_spec(wrap),
     )
-    return DriveModel(config=cfg, spec=model_spec, wrap=wrap, notes=notes)
+    rest = None
+    if at_rest:
+        sim = Simulation(model_spec.to_json())
+        rest = rest_state(sim, cfg)
+        if sim.status == "running":
+            wrap = wrap_at_rest(wrap, rest, cfg.chain.pitch)
+            model_spec = replace(model_spec, initial=initial_spec(wrap))
+        notes.append(rest_note(rest))
+    settled = rest is not None and rest.converged
+    notes += [
+        check_plunger(t, x, settled) for t, x in zip(cfg.tensioners, wrap.plunger_x, strict=True)
+    ]
+    return DriveModel(config=cfg, spec=model_spec, wrap=wrap, notes=notes, rest=rest)

@@ -11,7 +11,7 @@ plunger position: the static wrap before the pre-load relaxation.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -214,6 +214,8 @@ class Wrap:
     plunger_x: list[float]
     path_length: float
     touched: list[str]
+    #: Slide of each sprocket along its slider (empty: as drawn).
+    sprocket_slide: list[float] = field(default_factory=list)
 
 
 def pitch_radius(pitch: float, teeth: int) -> float:

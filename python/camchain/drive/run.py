@@ -13,17 +13,8 @@ import xarray as xr
 from camchain._core import Simulation
 from camchain.config.base import ConfigError
 from camchain.drive.compile import DriveModel
+from camchain.drive.equilibrium import RELAX_RATE, RELAX_SPEED_TOL, RELAX_TIME
 from camchain.drive.results import coordinates, field_variables, to_dataset
-
-#: Velocity damping of the pre-load relaxation [1/s] and its limits. It ends
-#: when the fastest link moves at 1 % of the friction slip speed (1 mm/s):
-#: regularised friction then carries under 1 % of its Coulomb value, so the
-#: rest state is the equilibrium of the other forces whatever path led there
-#: (stopping at the slip speed itself left it depending on the path).
-RELAX_RATE = 500.0
-RELAX_TIME = 0.5
-RELAX_SPEED_TOL = 1e-5
-
 
 #: Progress line on stderr at most this often [s of wall time]; steps per chunk.
 PROGRESS_INTERVAL = 1.0
@@ -46,7 +37,9 @@ def build(model: DriveModel, rpm: float | None = None, dt: float | None = None, 
 
 
 def preload(sim: Simulation, rate: float = RELAX_RATE) -> tuple[int, float, bool]:
-    """Static pre-load by dynamic relaxation, drivers held."""
+    """Static pre-load by dynamic relaxation, drivers held. The assembly at
+    rest (`camchain.drive.equilibrium`) takes no step; a wrap that is not
+    (the static solve failed, or friction holds it elsewhere) is relaxed."""
     steps = int(RELAX_TIME / sim.dt)
     return sim.relax(rate, steps, RELAX_SPEED_TOL)
 

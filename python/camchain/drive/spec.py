@@ -242,6 +242,8 @@ class Initial:
     sprocket_angle: tuple[float, ...]
     guide_angle: tuple[float, ...] = ()
     plunger_x: tuple[float, ...] = ()
+    #: Slide of each sprocket along its slider (empty: none moved).
+    sprocket_slide: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
