@@ -33,7 +33,9 @@ def clean_tensile(chain):
 
 def test_strand_elongation_is_n_times_clearance_plus_stretch(chain, clean_tensile):
     b = Bushing.of(chain)
-    above = FORCES > b.stiffness * b.smoothing
+    # Linear from the band's end on (at k h the smoothed law meets k x; the
+    # strand assembled there is at rest and stays exactly on it).
+    above = FORCES >= b.stiffness * b.smoothing * (1 - 1e-12)
     expect = LINKS * (b.clearance + FORCES[above] / b.stiffness)
     assert clean_tensile[above] == pytest.approx(expect, rel=1e-6)
     assert np.all(clean_tensile[~above] < LINKS * (b.clearance + FORCES[~above] / b.stiffness))

@@ -2,6 +2,7 @@
 static equilibrium the pre-load relaxation used to find, so each run's
 pre-load has nothing left to do (issues 8 and 10)."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -69,3 +70,18 @@ def test_slider_drive_is_assembled_at_rest_with_its_slider_moved():
     taut = compile_drive(model.config, at_rest=False)
     relaxed = static_preload(taut)
     np.testing.assert_allclose(st["tension"], relaxed["tension"], rtol=1e-3)
+
+
+def test_core_refuses_an_initial_slide_per_sprocket_of_the_wrong_count(tw550):
+    import dataclasses
+
+    from camchain._core import Simulation
+
+    model, _ = tw550
+    initial = dataclasses.replace(model.spec.initial, sprocket_slide=(0.0,))
+    spec = dataclasses.replace(model.spec, initial=initial)
+    with pytest.raises(ValueError, match=r"initial\.sprocket_slide has 1 values for 3 sprockets"):
+        Simulation(spec.to_json())
+    initial = dataclasses.replace(model.spec.initial, sprocket_slide=(0.0, math.nan, 0.0))
+    with pytest.raises(ValueError, match=r"initial\.sprocket_slide"):
+        Simulation(dataclasses.replace(model.spec, initial=initial).to_json())

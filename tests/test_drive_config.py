@@ -122,14 +122,15 @@ def test_missing_cam_load_is_named():
 def test_tw550_assembly_closes_and_the_static_preload_puts_the_plunger_mid_stroke():
     cfg = tw550_drive()
     model = compile_drive(cfg)
-    wrap = model.wrap
+    # The taut wrap (before the static solve brings it to rest) closes.
+    wrap = compile_drive(cfg, at_rest=False).wrap
     pitch_eff = cfg.chain.pitch + cfg.chain.bushing.clearance
     gaps = np.hypot(*np.diff(wrap.pins, axis=0).T)
     # Closing error spread over all joints stays far below the clearance.
     assert np.abs(gaps - pitch_eff).max() < 0.1 * cfg.chain.bushing.clearance
     assert set(wrap.touched) >= {"crank", "inlet", "exhaust", "slack_guide"}
     stroke = cfg.tensioners[0].stroke
-    (x,) = wrap.plunger_x
+    (x,) = model.wrap.plunger_x
     assert 0 < x < stroke
     assert model.free_plunger_travel[0] == pytest.approx(stroke - x)
     # The layout was chosen so that at rest the plunger sits mid-stroke.
@@ -146,9 +147,10 @@ def test_tw550_assembly_closes_and_the_static_preload_puts_the_plunger_mid_strok
 
 def test_regression_pins_on_a_sprocket_sit_at_its_teeth():
     # Bug: the chain was closed from one start point and placed from another,
-    # so the pins of the last sprocket missed its teeth.
+    # so the pins of the last sprocket missed its teeth (of the taut wrap, on
+    # R(p + c), that the static solve starts from).
     cfg = tw550_drive()
-    model = compile_drive(cfg)
+    model = compile_drive(cfg, at_rest=False)
     pins = model.wrap.pins[:-1]
     for k, s in enumerate(cfg.sprockets):
         rel = pins - np.array(s.centre)

@@ -38,8 +38,11 @@ RELAX_RATE = 500.0
 RELAX_TIME = 0.5
 RELAX_SPEED_TOL = 1e-5
 #: Relaxation before each Newton attempt: until the fastest link moves slower
-#: than this [m/s] (each further attempt a tenth of it).
+#: than this [m/s] (each further attempt a tenth of it); at most RELAX_TIME
+#: and this many steps in all (a drive of absurd stiffness takes a step of ns:
+#: the compile must not run it for long before the run is refused).
 NEWTON_START_SPEED = 1e-2
+RELAX_STEPS = 100_000
 #: Newton iterations per attempt; largest step [m] (angles times half a pitch).
 NEWTON_ITERATIONS = 16
 #: Smallest share of a Newton step the line search tries.
@@ -198,7 +201,7 @@ def rest_state(sim: Simulation, cfg: DriveConfig) -> Rest:
     converged, it is the relaxation's state where it stopped. The simulation
     is left at the state returned, velocities zero."""
     tol = RELAX_RATE * RELAX_SPEED_TOL
-    budget = int(RELAX_TIME / sim.dt)
+    budget = min(int(RELAX_TIME / sim.dt), RELAX_STEPS)
     steps = iterations = 0
     speed = NEWTON_START_SPEED
     while True:

@@ -5,7 +5,8 @@ The path is the closed curve a taut chain follows: arcs on the sprockets
 (inside the loop) and on the guide shoes that touch it (outside the loop),
 joined by common tangents. The slack guide is turned about its pivot until a
 chain of the given link count closes exactly, which fixes the tensioner
-plunger position: the static wrap before the pre-load relaxation.
+plunger position: the taut wrap the static solve (`camchain.drive.equilibrium`)
+starts from.
 """
 
 from __future__ import annotations

@@ -113,9 +113,10 @@ def simulate(
     `crank_revs` crank revolutions after settling. Returns an xarray Dataset;
     a diverged run warns (DriveDiverged) and returns what it computed.
 
-    The run starts from the static pre-load (dynamic relaxation with the
-    crank held) with every body at the velocity of the chain running at the
-    crank speed, so it begins without a shock.
+    The run starts from the static pre-load (the assembly at rest, or a
+    dynamic relaxation with the crank held if it is not) with every body at
+    the velocity of the chain running at the crank speed, so it begins
+    without a shock.
 
     Step: `dt` if given, else `safety` (default ``run.step_safety`` = 0.5)
     times the stability limit 2 / omega_max of velocity Verlet, with
