@@ -68,6 +68,7 @@ pub fn relax(
     d.hold_drivers = hold;
     d.frictionless = false;
     d.memory.clear();
+    d.pin_anchor.fill(f64::NAN);
     d.steps = 0;
     let converged = max_speed < speed_tol && d.status == Status::Running;
     Relaxed {

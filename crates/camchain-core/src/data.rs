@@ -133,6 +133,9 @@ pub struct Data {
     pub contacts: Vec<LinkContact>,
     /// Impact speed and friction anchor of each closed link contact.
     pub memory: ContactMemory,
+    /// Pin friction of joint j: the relative angle of its links at which its
+    /// anchor holds no torque (NaN: anchor at the next evaluation) [rad].
+    pub pin_anchor: Vec<f64>,
     /// Per sprocket and pin (rear pins, then the front pin of the last link):
     /// the tooth nearest the pin at the last detection (u32::MAX: none yet).
     pub last_tooth: Vec<u32>,
@@ -230,6 +233,7 @@ impl Data {
             joint_turn: vec![[-0.0; 2]; n],
             contacts: Vec::with_capacity(4 * n),
             memory: ContactMemory::new(n),
+            pin_anchor: vec![f64::NAN; n],
             last_tooth: vec![u32::MAX; ns * (n + 1)],
             sp_chain_torque: z(ns),
             sp_load_torque: z(ns),

@@ -9,6 +9,7 @@
 //! c and mass m:
 //!     links:    k = 4 k_b + 2 k_c,           c = 4 c_b,  m = m_pin
 //!     plungers: k = k_c + k_s + K A^2/V_min, c = c_pl,   m = m_pl
+//!     links turning on pin friction anchors: k = 4 k_b r_pin^2, m = I
 //! where k_b, c_b are the bushing stiffness and damping (4 k/m is the top
 //! mode of a chain of equal masses on springs), k_c the larger of the tangent
 //! contact stiffness at the reference depth and the friction anchor's
@@ -29,6 +30,7 @@
 
 use crate::data::{Data, Status, WHERE_GUIDE, WHERE_PLUNGER, WHERE_TOOTH};
 use crate::evaluate::evaluate;
+use crate::forces::bushing::pin_anchor_stiffness;
 use crate::forces::contact::ContactLaw;
 use crate::forces::drive::driver_motion;
 use crate::geometry::vec2::turn_small;
@@ -82,6 +84,19 @@ pub fn step_rule(m: &Model) -> StepRule {
         "link pins: (4 k_bushing + 2 k_contact) / m_pin = (4 * {kb:.3e} + 2 * {kc:.3e}) N/m / \
          {mp:.3e} kg, damping 4 c_bushing = 4 * {cb:.3e} N s/m"
     );
+    if m.bushing.pin_friction > 0.0 {
+        // Link rotation on the pin friction anchors (top mode: 4 k / I).
+        let k = pin_anchor_stiffness(&m.bushing);
+        let (dt, omega) = stable_step(4.0 * k, 0.0, m.link_inertia);
+        if dt < dt_limit {
+            (dt_limit, omega_max) = (dt, omega);
+            limiting = format!(
+                "link rotation on the pin friction anchors: 4 k_anchor / I = 4 * {k:.3e} \
+                 N m/rad / {:.3e} kg m^2",
+                m.link_inertia
+            );
+        }
+    }
     let kp = m.plunger_contact.linear_stiffness();
     for t in &m.tensioners {
         let k_oil = t.oil.map_or(0.0, |o| o.oil_stiffness(0.0));

@@ -26,6 +26,7 @@ struct Views<'a> {
     cs: &'a [f64],
     sn: &'a [f64],
     ws: &'a [f64],
+    angle: &'a [f64],
 }
 
 /// Length of the offset from the rear pin `pb` of a joint to the pin point
@@ -92,14 +93,21 @@ fn radial(
 /// Rotational stiffness, damping and pin friction of the joint between
 /// links a and b carrying `tension`: the torque on b and its negation on a.
 #[inline(always)]
-fn turning(m: &Model, v: &Views, a: usize, b: usize, tension: f64, friction: bool) -> [f64; 2] {
+fn turning(
+    m: &Model,
+    v: &Views,
+    a: usize,
+    b: usize,
+    tension: f64,
+    anchor: Option<&mut f64>,
+) -> [f64; 2] {
     let (kr, cr) = (m.bushing.rot_stiffness, m.bushing.rot_damping);
     // sin of the relative angle: a potential k (1 - cos), no wrap-around.
     let s = v.cs[a] * v.sn[b] - v.sn[a] * v.cs[b];
     let w_rel = v.ws[b] - v.ws[a];
     let mut t = -kr * s - cr * w_rel;
-    if friction {
-        t += bushing::pin_friction_torque(&m.bushing, tension, w_rel);
+    if let Some(anchor) = anchor {
+        t += bushing::pin_friction(&m.bushing, tension, v.angle[b] - v.angle[a], anchor);
     }
     [t, -t]
 }
@@ -110,6 +118,7 @@ fn turning(m: &Model, v: &Views, a: usize, b: usize, tension: f64, friction: boo
 fn joint_pass(m: &Model, d: &mut Data) {
     let n = m.n_links;
     let Data {
+        ref q,
         ref v,
         ref cs,
         ref sn,
@@ -119,6 +128,7 @@ fn joint_pass(m: &Model, d: &mut Data) {
         ref mut joint_terms,
         ref mut joint_turn,
         ref mut extremes,
+        ref mut pin_anchor,
         frictionless,
         ..
     } = *d;
@@ -130,7 +140,9 @@ fn joint_pass(m: &Model, d: &mut Data) {
         cs: &cs[..n],
         sn: &sn[..n],
         ws: &v[m.layout.link_angle.clone()],
+        angle: &q[m.layout.link_angle.clone()],
     };
+    let anchors = &mut pin_anchor[..n];
     let v = &views;
     let (tension, terms, turns) = (
         &mut tension[..n],
@@ -169,10 +181,24 @@ fn joint_pass(m: &Model, d: &mut Data) {
     }
     if turns_on {
         if m.closed {
-            turns[0] = turning(m, v, n - 1, 0, tension[0], friction);
+            turns[0] = turning(
+                m,
+                v,
+                n - 1,
+                0,
+                tension[0],
+                friction.then_some(&mut anchors[0]),
+            );
         }
         for b in 1..n {
-            turns[b] = turning(m, v, b - 1, b, tension[b], friction);
+            turns[b] = turning(
+                m,
+                v,
+                b - 1,
+                b,
+                tension[b],
+                friction.then_some(&mut anchors[b]),
+            );
         }
     }
     if !m.closed {

@@ -224,6 +224,7 @@ pub fn bushings(m: &Model, d: &mut Data) {
     let (kr, cr) = (m.bushing.rot_stiffness, m.bushing.rot_damping);
     let friction = m.bushing.pin_friction > 0.0 && m.bushing.pin_radius > 0.0 && !d.frictionless;
     if kr > 0.0 || cr > 0.0 || friction {
+        let angle = &d.q[m.layout.link_angle.clone()];
         for b in first..n {
             let a = if b == 0 { n - 1 } else { b - 1 };
             // sin of the relative angle: a potential k (1 - cos), no wrap-around.
@@ -231,7 +232,8 @@ pub fn bushings(m: &Model, d: &mut Data) {
             let w_rel = ws[b] - ws[a];
             let mut t = -kr * s - cr * w_rel;
             if friction {
-                t += bushing::pin_friction_torque(&m.bushing, j.tension[b], w_rel);
+                let turn = angle[b] - angle[a];
+                t += bushing::pin_friction(&m.bushing, j.tension[b], turn, &mut d.pin_anchor[b]);
             }
             j.tq[b] += t;
             j.tq[a] -= t;

@@ -1,7 +1,8 @@
 //! Contact memory through the whole force pipeline: a link dropped flat onto
 //! a guide shoe rebounds with the configured restitution at any impact speed,
-//! and a link on an inclined shoe sticks below the friction angle and slides
-//! at g (sin - mu cos) above it.
+//! a link on an inclined shoe sticks below the friction angle and slides
+//! at g (sin - mu cos) above it, and a pin joint holds a moment up to
+//! mu T r.
 
 use camchain_core::{Model, Simulation};
 use serde_json::{json, Value};
@@ -127,4 +128,49 @@ fn a_link_above_the_friction_angle_slides_at_g_sin_minus_mu_cos() {
     let a = (v2 - v1) / (t2 - t1);
     assert!((a / expect - 1.0).abs() < 0.01, "{a} vs {expect}");
     assert!(sim.data.contacts.len() == 2);
+}
+
+/// Two links in a straight strand along x, the rear pin of the first on an
+/// anchor, the front pin of the second pulled by 300 N along x, gravity g
+/// down, pin friction mu; the relative angle of the two links after 20 ms
+/// from rest.
+fn kink_after(g: f64, mu: f64) -> f64 {
+    let law = json!({"normal": {"kind": "hunt_crossley", "stiffness": K, "exponent": 1.0,
+                                "restitution": 1.0}});
+    let c = 20e-6;
+    let s = json!({
+        "chain": {
+            "n_links": 2, "pitch": P, "link_mass": M, "link_inertia": 1.54e-8, "closed": false,
+            "anchor": [0.0, 0.0], "end_force": [300.0, 0.0],
+            "shape": {"kind": "silent", "flank_angle": 30f64.to_radians(), "back_offset": B,
+                      "back_half_length": P / 2.0, "flank_t_min": 0.3e-3, "flank_t_max": 4.0e-3},
+            "bushing": {"stiffness": 5e7, "clearance": c, "damping": 50.0, "smoothing": 1e-6,
+                        "pin_friction": mu, "pin_radius": 1.3e-3},
+        },
+        "travel_sense": 1.0,
+        "gravity": [0.0, -g],
+        "tooth_contact": law.clone(), "guide_contact": law.clone(), "plunger_contact": law,
+        "initial": {"link_x": [P / 2.0 + c, 1.5 * P + 2.0 * c], "link_y": [0.0, 0.0],
+                    "link_angle": [0.0, 0.0], "sprocket_angle": []},
+    });
+    let mut sim = Simulation::new(Model::from_json(&s.to_string()).unwrap(), None, None);
+    let steps = (0.02 / sim.dt) as u64;
+    assert_eq!(sim.run(steps), steps);
+    sim.data.phi()[1] - sim.data.phi()[0]
+}
+
+#[test]
+fn a_pin_joint_holds_a_moment_below_mu_t_r_and_turns_above_it() {
+    // The strand swings about its anchor; kept straight, the second link
+    // needs about m g p / 2 from its joint: 7e-3 N m at g = 1000, a fifth of
+    // mu T r = 0.039 N m (held: the kink is the anchor's elastic turn, under
+    // m g p / 2 / (k r^2) = 8e-5 rad), 0.14 N m at g = 20000 (it turns).
+    let (held, free) = (kink_after(1000.0, 0.1), kink_after(1000.0, 0.0));
+    assert!(held.abs() < 1e-4, "held {held}");
+    assert!(free.abs() > 10.0 * held.abs(), "free {free} vs held {held}");
+    // Past the limit the anchor slips: far beyond its largest elastic turn
+    // mu T r / (k r^2) = 4.6e-4 rad.
+    let slipping = kink_after(20000.0, 0.1);
+    let elastic = 0.1 * 300.0 * 1.3e-3 / (5e7 * 1.3e-3f64.powi(2));
+    assert!(slipping.abs() > 10.0 * elastic, "{slipping}");
 }

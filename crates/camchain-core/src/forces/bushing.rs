@@ -54,18 +54,43 @@ impl BushingSpec {
     }
 }
 
-/// Relative pin surface speed over which pin friction rises to its Coulomb
-/// value [m/s] (as the contacts' slip speed).
-pub const PIN_SLIP_SPEED: f64 = 1e-3;
+/// Rotational stiffness of a pin's friction anchor [N m/rad]: the bush's
+/// radial stiffness at the pin surface, k r^2.
+#[inline(always)]
+pub fn pin_anchor_stiffness(b: &BushingSpec) -> f64 {
+    b.stiffness * b.pin_radius * b.pin_radius
+}
 
 /// Friction torque on link b (about +z; link a gets the opposite) of a pin
-/// joint carrying `tension` [N] with b turning at `w_rel` relative to a
-/// [rad/s]: -mu |T| r, regularised over the slip speed at the pin surface.
+/// joint carrying `tension` [N], b turned by `turned` [rad] relative to a
+/// since its anchor held: the anchor spring up to mu |T| r (it sticks);
+/// beyond it that torque and the turn the anchor slips to.
 #[inline(always)]
-pub fn pin_friction_torque(b: &BushingSpec, tension: f64, w_rel: f64) -> f64 {
-    let slip = w_rel * b.pin_radius;
-    -b.pin_friction * tension.abs() * b.pin_radius * slip
-        / (slip * slip + PIN_SLIP_SPEED * PIN_SLIP_SPEED).sqrt()
+pub fn pin_friction_torque(b: &BushingSpec, tension: f64, turned: f64) -> (f64, Option<f64>) {
+    let k = pin_anchor_stiffness(b);
+    let held = -k * turned;
+    let limit = b.pin_friction * tension.abs() * b.pin_radius;
+    if held.abs() <= limit {
+        (held, None)
+    } else {
+        let t = limit.copysign(held);
+        (t, Some(-t / k))
+    }
+}
+
+/// Pin friction of a joint whose links have turned by `turn` [rad] relative
+/// to each other (unwrapped; a whole turn at a loop's closing joint cancels
+/// against its anchor), its anchor kept in `anchor` (NaN: anchor here).
+#[inline(always)]
+pub fn pin_friction(b: &BushingSpec, tension: f64, turn: f64, anchor: &mut f64) -> f64 {
+    if anchor.is_nan() {
+        *anchor = turn;
+    }
+    let (t, slipped) = pin_friction_torque(b, tension, turn - *anchor);
+    if let Some(u) = slipped {
+        *anchor = turn - u;
+    }
+    t
 }
 
 /// Spring force [N] for a pin offset r [m].
@@ -138,15 +163,28 @@ mod tests {
     }
 
     #[test]
-    fn pin_friction_is_mu_t_r_against_the_relative_rotation() {
+    fn pin_friction_holds_up_to_mu_t_r_then_slips_to_it() {
         let b = spec(1e-6);
-        // Turning at 10 rad/s, the pin surface slips at 13 mm/s: near Coulomb.
-        let t = pin_friction_torque(&b, 200.0, 10.0);
+        let k = 5e7 * 1.3e-3 * 1.3e-3;
         let coulomb = 0.1 * 200.0 * 1.3e-3;
-        assert!(t < 0.0 && (t + coulomb).abs() < 0.01 * coulomb, "{t}");
-        // A compressed joint (negative tension) rubs just as hard; none at rest.
-        assert_eq!(pin_friction_torque(&b, -200.0, -10.0), -t);
-        assert_eq!(pin_friction_torque(&b, 200.0, 0.0), 0.0);
+        // Held: the anchor spring against the turn.
+        let (t, slipped) = pin_friction_torque(&b, 200.0, 0.5 * coulomb / k);
+        assert!((t + 0.5 * coulomb).abs() < 1e-12 && slipped.is_none());
+        // Turned past it: mu |T| r, the anchor slipped to where it holds that.
+        let (t, slipped) = pin_friction_torque(&b, 200.0, 10.0 * coulomb / k);
+        assert!((t + coulomb).abs() < 1e-12, "{t}");
+        assert!((slipped.unwrap() - coulomb / k).abs() < 1e-15);
+        // A compressed joint (negative tension) rubs just as hard.
+        assert_eq!(
+            pin_friction_torque(&b, -200.0, -10.0 * coulomb / k).0,
+            coulomb
+        );
+        // Anchored where first seen; turned on, it holds then slips along.
+        let mut anchor = f64::NAN;
+        assert_eq!(pin_friction(&b, 200.0, 1.0, &mut anchor), 0.0);
+        assert_eq!(anchor, 1.0);
+        let t = pin_friction(&b, 200.0, 1.0 + 3.0 * coulomb / k, &mut anchor);
+        assert!((t + coulomb).abs() < 1e-12 && (anchor - (1.0 + 2.0 * coulomb / k)).abs() < 1e-12);
     }
 
     #[test]
