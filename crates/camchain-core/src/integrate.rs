@@ -38,15 +38,13 @@ use crate::model::{Model, SprocketMotion, DIVERGED_STRETCH_PER_PITCH};
 use crate::state;
 
 /// Fraction of the stability limit used by default, chosen over ensembles
-/// of tw550 runs (6 x 16 crank turns per setting, paired;
-/// benchmarks/peak_convergence.py):
-/// halving it keeps span RMS within 1 % and the per-turn peak figures within
-/// 2 % (tests/test_drive_step_convergence.py). Safety 1.0 passes that halving
-/// test too but sits 1.5 % low on RMS at 1000 rpm (the explicit regularised
-/// contact friction: without it the change vanishes) and 1.8 % low on the
-/// tight-span peak at 6000 rpm against safety 0.25: the change per halving
-/// does not shrink above 0.25, so the halving test alone understates the
-/// error there. Runs stay stable to 1.2x the limit (the bound is conservative).
+/// of tw550 runs (paired, benchmarks/peak_convergence.py): halving it keeps
+/// span RMS within 1 % and the per-turn peak figures within 2 %
+/// (tests/test_drive_step_convergence.py). With contact memory (sticking
+/// friction, damping from each contact's impact speed) safety 1.0 is
+/// converged at 6000 rpm (within 0.6 % of 0.25) but at 1000 rpm its RMS sits
+/// 1.3-2.4 % below safety 0.5 and its peaks up to 2.8 %, while 0.5 -> 0.25
+/// moves RMS by 0.2 %. Runs stay stable to 1.2x the limit.
 pub const DEFAULT_SAFETY: f64 = 0.5;
 
 /// The step the solver uses and why.
