@@ -8,8 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from camchain.config.base import ConfigError
+from camchain.config.drive import load_drive
 from camchain.drive import compile_drive, load_drive_model, static_preload
-from camchain.drive.cases import tw550_drive
+from camchain.drive.cases import tw550_drive, tw550_drive_data
 from camchain.drive.run import build, preload
 
 ROLLER = Path(__file__).resolve().parents[1] / "examples" / "roller_chain_drive.toml"
@@ -85,3 +87,15 @@ def test_core_refuses_an_initial_slide_per_sprocket_of_the_wrong_count(tw550):
     initial = dataclasses.replace(model.spec.initial, sprocket_slide=(0.0, math.nan, 0.0))
     with pytest.raises(ValueError, match=r"initial\.sprocket_slide"):
         Simulation(dataclasses.replace(model.spec, initial=initial).to_json())
+
+
+def test_a_layout_whose_static_solve_diverges_is_refused_naming_it():
+    # Bug (review): a static solve that diverged left the taut wrap in place,
+    # checked only loosely, so the run started from a state with no rest.
+    data = tw550_drive_data()
+    data["tensioners"][0]["springs"][0]["preload"] = "3000 N"  # pushes the plunger through the pad
+    with pytest.raises(ConfigError) as err:
+        compile_drive(load_drive(data, "tw550 drive"))
+    message = str(err.value)
+    assert "static solve diverged" in message and "'tensioner'" in message
+    assert "preload" in message and len(message) < 500

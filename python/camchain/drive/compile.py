@@ -351,9 +351,17 @@ def compile_drive(
     if at_rest:
         sim = Simulation(model_spec.to_json())
         rest = rest_state(sim, cfg)
-        if sim.status == "running":
-            wrap = wrap_at_rest(wrap, rest, cfg.chain.pitch)
-            model_spec = replace(model_spec, initial=initial_spec(wrap))
+        if sim.status != "running":
+            # No rest state exists to start from (a plunger through its stop, a
+            # contact passing through): a layout error, not a drive to run.
+            names = ", ".join(f"'{t.name}'" for t in cfg.tensioners) or "none"
+            raise ConfigError(
+                f"the chain cannot come to rest in this layout: the static solve diverged "
+                f"({sim.diagnostic}); tensioners: {names}; check their installed_position, "
+                "installed_extension and spring preloads, the link count and the sprocket centres"
+            )
+        wrap = wrap_at_rest(wrap, rest, cfg.chain.pitch)
+        model_spec = replace(model_spec, initial=initial_spec(wrap))
         notes.append(rest_note(rest))
     settled = rest is not None and rest.converged
     notes += [

@@ -116,7 +116,9 @@ def simulate(
     The run starts from the static pre-load (the assembly at rest, or a
     dynamic relaxation with the crank held if it is not) with every body at
     the velocity of the chain running at the crank speed, so it begins
-    without a shock.
+    without a start-up shock. A hydraulic chamber still leaves its supply
+    pressure over the first milliseconds (the plunger moves about 0.3 mm), so
+    the first turns are not yet the running state: record after settling.
 
     Step: `dt` if given, else `safety` (default ``run.step_safety`` = 0.5)
     times the stability limit 2 / omega_max of velocity Verlet, with
