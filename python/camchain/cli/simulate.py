@@ -45,11 +45,26 @@ def _clean(value):
 
 
 def _static(name, model, args) -> int:
-    from camchain.drive import static_preload
+    import warnings
+
+    from camchain.drive import DriveDiverged, static_preload
     from camchain.drive.headline import static_figures
     from camchain.report.drive import static_table
 
-    figures = static_figures(static_preload(model), model)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DriveDiverged)
+        rest = static_preload(model)
+    diverged = [w for w in caught if issubclass(w.category, DriveDiverged)]
+    if diverged:
+        # Its state is no rest state: print none.
+        print(
+            f"camchain: error: the static pre-load diverged: {diverged[0].message} "
+            f"(step {rest.attrs['dt']:.3g} s); check the layout (link count, sprocket "
+            "centres, tensioner installed_position and installed_extension)",
+            file=sys.stderr,
+        )
+        return EXIT_BAD_INPUT
+    figures = static_figures(rest, model)
     if args.json:
         json.dump(_clean({"drive": name, "static": figures}), sys.stdout)
         sys.stdout.write("\n")

@@ -77,14 +77,15 @@ def static_preload(
     """Chain at rest under the tensioner and the static cam loads (thesis
     5.3.1): tension per joint, plunger position and force, guide forces. A
     hydraulic tensioner pushes with its springs and p_s A (the chamber at
-    supply pressure, where valve and leak leave it at rest)."""
+    supply pressure, where valve and leak leave it at rest). A relaxation
+    that diverged warns (DriveDiverged): its state is no rest state."""
     # Crank at rest: the step that evaluates the relaxed state releases the
     # drivers, and at running speed it would turn the crank under the chain.
     sim, _ = build(model, rpm=0.0, dt=dt)
     steps, speed, converged = preload(sim, rate)
     sim.run(1)
     state = sim.state()
-    return xr.Dataset(
+    ds = xr.Dataset(
         field_variables(state),
         coords=coordinates(model),
         attrs={
@@ -92,9 +93,14 @@ def static_preload(
             "max_link_speed": speed,
             "converged": int(converged),
             "dt": sim.dt,
+            "status": sim.status,
+            "diagnostic": sim.diagnostic or "",
             "notes": "; ".join(rest_notes(model, state["plunger_displacement"])),
         },
     )
+    if sim.status != "running":
+        warnings.warn(sim.diagnostic, DriveDiverged, stacklevel=2)
+    return ds
 
 
 def simulate(

@@ -66,9 +66,10 @@ def run_case(job: CaseJob) -> CaseOutcome:
     status, error, result = "ok", "", None
     try:
         model = compile_case(job)
-        static = static_preload(model)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", DriveDiverged)
+            # A diverged pre-load is no rest state: the case is diverged.
+            static = static_preload(model)
             ds = simulate(model, crank_revs=job.revs, rpm=job.case.rpm, progress=False)
         diverged = [w for w in caught if issubclass(w.category, DriveDiverged)]
         if diverged:
