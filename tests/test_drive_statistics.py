@@ -100,3 +100,12 @@ def test_equivalence_rejects_a_bias_of_the_tolerance_and_accepts_none():
 def test_equivalence_needs_two_runs_each():
     with pytest.raises(ValueError, match="2 runs"):
         equivalence([1.0], [1.0, 2.0], 0.01)
+
+
+def test_paired_equivalence_drops_incomplete_pairs_from_the_reference_mean_too():
+    # Run 3 of `other` has no figure (NaN): its pair is dropped from the
+    # differences, and its reference value (far off) must not set the scale.
+    a = [100.0, 100.0, 100.0, 400.0]
+    b = [101.0, 101.2, 100.8, math.nan]
+    e = equivalence(a, b, 0.05, paired=True)
+    assert e.change == pytest.approx(0.01)

@@ -126,7 +126,8 @@ def equivalence(
     or noisy ensemble fails: its interval is wide.
 
     `paired`: run k of both ensembles shares its perturbation (e.g. the same
-    crank speed at two steps), so the per-pair differences are used and what
+    crank speed at two steps), so the per-pair differences are used (a pair
+    with a missing value dropped, from the reference mean too) and what
     the pair shares cancels; otherwise the ensembles are independent (Welch:
     SE from both, Welch-Satterthwaite degrees of freedom)."""
     from scipy.stats import t as student
@@ -141,8 +142,11 @@ def equivalence(
         ra, rb = np.asarray(reference, dtype=float), np.asarray(other, dtype=float)
         if ra.shape != rb.shape:
             raise ValueError(f"paired ensembles differ in size: {ra.shape} and {rb.shape}")
-        pairs = mean_and_se(rb - ra)
+        complete = np.isfinite(ra) & np.isfinite(rb)
+        pairs = mean_and_se(rb[complete] - ra[complete])
         d, se, dof = pairs.mean, pairs.se, pairs.n - 1
+        # The scale of the same pairs as the differences.
+        a = mean_and_se(ra[complete])
     else:
         d, se = difference(a, b)
         va, vb = a.se**2, b.se**2
