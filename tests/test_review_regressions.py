@@ -224,15 +224,19 @@ def test_animate_config_without_a_drive_or_of_another_chain_is_refused(
 
 def test_static_preload_that_diverges_is_an_error_not_a_rest_state(tmp_path, capsys):
     """The tensioner body moved 11.9 mm towards the chain (inside the +-12 mm the
-    config allows) pushes the plunger far onto its stop: the static relaxation
-    diverges. `--static` printed that state as the chain at rest (1440 N spans, the
-    plunger through its stop) with 'did not converge' and exit 0."""
+    config allows) presses the plunger 0.4 mm into its stop, past a detection depth
+    of 0.3 mm: the static relaxation diverges. `--static` printed that state as the
+    chain at rest (1440 N spans, the plunger through its stop) with 'did not
+    converge' and exit 0."""
     from camchain.engine import read_config_text
 
     text = read_config_text("tw550")[0]
-    moved = 'installed_position = "11.9 mm"'
-    text = text.replace('installed_position = "0 mm"', moved)
-    assert moved in text
+    for old, new in [
+        ('installed_position = "0 mm"', 'installed_position = "11.9 mm"'),
+        ('stiffness = "3e6 N/m"', 'stiffness = "3e6 N/m"\nmax_depth = "0.3 mm"'),
+    ]:
+        assert text.count(old) == 1
+        text = text.replace(old, new)
     engine = tmp_path / "tw550_body_in.toml"
     engine.write_text(text)
     for json_flag in ([], ["--json"]):
