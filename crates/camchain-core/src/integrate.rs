@@ -40,11 +40,15 @@ use crate::state;
 /// Fraction of the stability limit used by default, chosen over ensembles
 /// of tw550 runs (paired, benchmarks/peak_convergence.py): halving it keeps
 /// span RMS within 1 % and the per-turn peak figures within 2 %
-/// (tests/test_drive_step_convergence.py). With contact memory (sticking
-/// friction, damping from each contact's impact speed) safety 1.0 is
-/// converged at 6000 rpm (within 0.6 % of 0.25) but at 1000 rpm its RMS sits
-/// 1.3-2.4 % below safety 0.5 and its peaks up to 2.8 %, while 0.5 -> 0.25
-/// moves RMS by 0.2 %. Runs stay stable to 1.2x the limit.
+/// (tests/test_drive_step_convergence.py). Since friction sticks at the
+/// contacts and the pins, safety 1.0 keeps the span figures within 0.4 %
+/// (RMS) and 0.75 % (per-turn peaks, 95 % interval ends) of safety 0.25 at
+/// 1000 and 6000 rpm; the earlier step dependence (1000 rpm RMS 1.5-2.4 %
+/// low at 1.0) was the regularised friction, a damper mu N / v_slip far past
+/// the explicit limit. It stays 0.5 because at 1.0 the hydraulic plunger
+/// leaves its pad at 1000 rpm (contact 0.94 of the time against 1.00 in
+/// tests/test_hydraulic_tensioner.py): a figure the replicate test does not
+/// yet cover. Runs stay stable to 1.2x the limit.
 pub const DEFAULT_SAFETY: f64 = 0.5;
 
 /// The step the solver uses and why.
