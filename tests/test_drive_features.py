@@ -102,13 +102,9 @@ def test_load_table_over_cam_angle():
     np.testing.assert_allclose(driven.load_torque.values, expect, atol=5e-3)
 
 
-def test_roller_chain_drive_carries_load_torque_over_pitch_radius():
-    cfg = two_sprocket_drive(load_torque="5 N m", tensioned=True)
-    data = cfg.model_dump(mode="json")
-    data["chain"]["kind"] = "roller"
-    data["chain"]["roller_diameter"] = "4.0 mm"
-    cfg = load_drive(data)
-    model = compile_drive(cfg)
+def assert_spans_carry_the_load(model, cfg):
+    """Tight minus slack tension = load torque (5 N m + 1e-4 N m s x speed) over
+    the pitch radius, within 2 %."""
     ds = simulate(model, t_end=0.15, settle_time=0.05, progress=False)
     assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
     r = model.pitch_radius[0]
@@ -116,6 +112,16 @@ def test_roller_chain_drive_carries_load_torque_over_pitch_radius():
     difference = tension_at(ds, (-r, half)).mean() - tension_at(ds, (r, half)).mean()
     omega = ds["sprocket_speed"].sel(sprocket="driven").mean().item()
     assert difference.item() == pytest.approx((5.0 + 1e-4 * omega) / r, rel=0.02)
+
+
+def test_roller_chain_drive_carries_load_torque_over_pitch_radius():
+    cfg = two_sprocket_drive(load_torque="5 N m", tensioned=True)
+    data = cfg.model_dump(mode="json")
+    data["chain"]["kind"] = "roller"
+    data["chain"]["roller_diameter"] = "4.0 mm"
+    cfg = load_drive(data)
+    model = compile_drive(cfg)
+    assert_spans_carry_the_load(model, cfg)
 
 
 def test_a_tracked_link_passes_every_sprocket(tw550_start):
@@ -171,13 +177,7 @@ def test_roller_chain_on_polyline_teeth_carries_load_torque_over_pitch_radius():
     cfg = load_drive(data)
     model = compile_drive(cfg)
     assert len(model.spec.sprockets[0].tooth_outline) == 13
-    ds = simulate(model, t_end=0.15, settle_time=0.05, progress=False)
-    assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
-    r = model.pitch_radius[0]
-    half = cfg.sprockets[1].centre[1] / 2
-    difference = tension_at(ds, (-r, half)).mean() - tension_at(ds, (r, half)).mean()
-    omega = ds["sprocket_speed"].sel(sprocket="driven").mean().item()
-    assert difference.item() == pytest.approx((5.0 + 1e-4 * omega) / r, rel=0.02)
+    assert_spans_carry_the_load(model, cfg)
 
 
 def test_tooth_outline_and_ramp_bad_input_names_the_field():

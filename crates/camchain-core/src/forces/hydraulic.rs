@@ -214,24 +214,24 @@ mod tests {
     use super::*;
 
     /// tw550 oil data (DESIGN.md 7.2).
+    fn tw550_spec() -> HydraulicSpec {
+        HydraulicSpec {
+            diameter: 12e-3,
+            bulk_modulus: 1.2e9,
+            volume: 2000e-9,
+            x_ref: 6e-3,
+            supply_pressure: 0.25e6,
+            crack_pressure: 0.02e6,
+            valve_conductance: 3e-10,
+            valve_response_time: 1e-4,
+            leak_gap: 20e-6,
+            leak_length: 20e-3,
+            viscosity: 0.01,
+        }
+    }
+
     fn tw550() -> Hydraulic {
-        Hydraulic::new(
-            "tensioner",
-            &HydraulicSpec {
-                diameter: 12e-3,
-                bulk_modulus: 1.2e9,
-                volume: 2000e-9,
-                x_ref: 6e-3,
-                supply_pressure: 0.25e6,
-                crack_pressure: 0.02e6,
-                valve_conductance: 3e-10,
-                valve_response_time: 1e-4,
-                leak_gap: 20e-6,
-                leak_length: 20e-3,
-                viscosity: 0.01,
-            },
-        )
-        .unwrap()
+        Hydraulic::new("tensioner", &tw550_spec()).unwrap()
     }
 
     /// Plunger of mass m on the oil and springs under a constant outside
@@ -471,19 +471,7 @@ mod tests {
 
     #[test]
     fn bad_oil_data_is_named() {
-        let mut s = HydraulicSpec {
-            diameter: 12e-3,
-            bulk_modulus: 1.2e9,
-            volume: 2000e-9,
-            x_ref: 6e-3,
-            supply_pressure: 0.25e6,
-            crack_pressure: 0.02e6,
-            valve_conductance: 3e-10,
-            valve_response_time: 1e-4,
-            leak_gap: 20e-6,
-            leak_length: 20e-3,
-            viscosity: 0.01,
-        };
+        let mut s = tw550_spec();
         s.viscosity = 0.0;
         let e = Hydraulic::new("tensioners[0].law", &s).unwrap_err();
         assert_eq!(
