@@ -155,7 +155,7 @@ def test_reused_folder_holds_one_run_and_stale_scratch_goes(tmp_path, capsys):
 
 
 #: Attributes that say when and how long a run ran: kept out of the compared data.
-CLOCK_ATTRS = ("wall_time_s", "history")
+CLOCK_ATTRS = ("wall_time_s", "cpu_time_s", "history")
 
 
 def same_run(a, b) -> None:
@@ -188,4 +188,5 @@ def test_rerun_is_bit_identical_apart_from_the_clock(tmp_path, capsys):
     import xarray as xr
 
     with xr.open_dataset(tmp_path / "simulate/a/drive.nc", engine="h5netcdf") as ds:
-        assert ds.attrs["wall_time_s"] > 0  # the clock is kept, in its own attribute
+        assert ds.attrs["wall_time_s"] > 0  # the clocks are kept, in their own attributes
+        assert ds.attrs["cpu_time_s"] > 0

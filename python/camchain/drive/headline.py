@@ -15,7 +15,7 @@ import math
 import numpy as np
 import xarray as xr
 
-from camchain.drive.results import regions
+from camchain.drive.results import first_seen, region_codes, regions
 from camchain.drive.statistics import masked, mean_of_revolution_maxima, rms
 
 
@@ -42,23 +42,33 @@ def _names(ds: xr.Dataset) -> dict[str, str]:
     return span_names([str(s) for s in ds["sprocket"].values], str(ds.attrs["driver"]))
 
 
+def thesis_region_codes(ds: xr.Dataset, model=None) -> tuple[np.ndarray, list[str]]:
+    """(time, joint) integer codes into the thesis region names (see `span_names`)."""
+    codes, labels = region_codes(ds, model)
+    names = _names(ds)
+    thesis = [names.get(r, r) for r in labels]
+    distinct = list(dict.fromkeys(thesis))
+    to_thesis = np.array([distinct.index(name) for name in thesis])
+    return to_thesis[codes], distinct
+
+
 def thesis_regions(ds: xr.Dataset, model=None) -> np.ndarray:
     """(time, joint) array of thesis region names (see `span_names`)."""
-    where = regions(ds, model)
-    names = _names(ds)
-    return np.vectorize(lambda r: names.get(r, r), otypes=[object])(where)
+    codes, names = thesis_region_codes(ds, model)
+    return np.array(names, dtype=object)[codes]
 
 
 def span_figures(ds: xr.Dataset, model=None) -> dict[str, dict]:
     """Per region: RMS tension and the mean (and SE) of its per-revolution maxima [N]."""
     tension = ds["tension"].values
-    where = thesis_regions(ds, model)
+    codes, names = thesis_region_codes(ds, model)
     rpm = float(ds.attrs["crank_speed_rpm"])
     period = 60.0 / abs(rpm) if rpm else math.inf
     t = ds["time"].values
     out = {}
-    for name in dict.fromkeys(where.ravel()):
-        sel = masked(tension, where == name)
+    for code in first_seen(codes):
+        name = names[code]
+        sel = masked(tension, codes == code)
         peak = mean_of_revolution_maxima(sel, t, period) if math.isfinite(period) else None
         out[name] = {
             "rms_N": rms(sel),

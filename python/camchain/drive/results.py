@@ -62,24 +62,28 @@ def to_dataset(records: dict, model, attrs: dict, reference_angle=None) -> xr.Da
     }
     ds = xr.Dataset({**data, **layout_variables(model)}, coords=coords, attrs=attrs)
     ds.attrs.update(describe(model))
-    where = regions(ds)
-    labels = list(dict.fromkeys(where.ravel()))
+    codes, labels = region_codes(ds)
+    used = first_seen(codes)
+    # The file numbers only the regions the run visits, in order of appearance.
+    renumber = np.zeros(len(labels), dtype=np.int8)
+    renumber[used] = np.arange(len(used))
     ds["joint_region"] = xr.Variable(
         ("time", "joint"),
-        _codes(where, labels),
+        renumber[codes],
         {
             "units": "1",
             "long_name": "where the joint is: on a sprocket or in the span between two",
-            "flag_values": np.arange(len(labels), dtype=np.int8),
-            "flag_meanings": " ".join(labels),
+            "flag_values": np.arange(len(used), dtype=np.int8),
+            "flag_meanings": " ".join(labels[c] for c in used),
         },
     )
     return ds
 
 
-def _codes(where: np.ndarray, labels: list[str]) -> np.ndarray:
-    index = {name: k for k, name in enumerate(labels)}
-    return np.vectorize(index.__getitem__, otypes=[np.int8])(where)
+def first_seen(codes: np.ndarray) -> np.ndarray:
+    """The distinct values of `codes` in the order they first appear (row-major)."""
+    values, first = np.unique(codes, return_index=True)
+    return values[np.argsort(first)]
 
 
 def layout_variables(model) -> dict[str, xr.Variable]:
@@ -116,42 +120,58 @@ def describe(model) -> dict[str, str]:
     return attrs
 
 
-def regions(ds: xr.Dataset, model=None) -> np.ndarray:
-    """Where each joint is at each sample: on a sprocket (its name) or in the
-    span between two sprockets ('crank->inlet': the span the chain enters
-    after leaving the crank, whatever guides it runs on). The geometry comes
-    from the Dataset (`layout_variables`) unless a model is given."""
+def region_codes(ds: xr.Dataset, model=None) -> tuple[np.ndarray, list[str]]:
+    """Where each joint is at each sample, as (time, joint) integer codes into
+    the labels: a sprocket's name, or the span between two sprockets
+    ('crank->inlet': the span the chain enters after leaving the crank,
+    whatever guides it runs on), or 'span' in a sample with no joint seated.
+    The geometry comes from the Dataset (`layout_variables`) unless a model
+    is given. Labels are every possible region, used or not (`codes_of_seated`)."""
     jx, jy = joint_positions(ds)
     if model is None:
-        names = np.array([str(s) for s in ds["sprocket"].values], dtype=object)
+        names = [str(s) for s in ds["sprocket"].values]
         centres = np.column_stack([ds["sprocket_centre_x"], ds["sprocket_centre_y"]])
         radii = ds["sprocket_pitch_radius"].values
         half_pitch = 0.5 * float(ds["chain_pitch"])
     else:
-        names = np.array(model.sprocket_names, dtype=object)
+        names = list(model.sprocket_names)
         centres = np.array([s.centre for s in model.config.sprockets])
         radii = model.pitch_radius
         half_pitch = 0.5 * model.config.chain.pitch
+    labels = names + [f"{a}->{b}" for a in names for b in names] + ["span"]
     on = np.full(jx.shape, -1)
     for k, ((cx, cy), r) in enumerate(zip(centres, radii, strict=True)):
         near = np.abs(np.hypot(jx - cx, jy - cy) - r) < half_pitch
         on[near] = k
-    n = on.shape[1]
-    out = np.full(on.shape, "span", dtype=object)
+    return codes_of_seated(on, len(names)), labels
+
+
+def codes_of_seated(on: np.ndarray, sprockets: int) -> np.ndarray:
+    """Region codes from the sprocket each joint is seated on (`on`: time x
+    joint, -1 where free): sprocket k is k; a free joint is in the span from a
+    to b, code s + a s + b (s sprockets), where a is the sprocket of the last
+    seated joint below it and b that of the first above, round the loop (joints
+    grow along the travel); a sample with no joint seated is all s + s^2."""
+    s = sprockets
+    rows, n = on.shape
     j = np.arange(n)
-    for i, row in enumerate(on):
-        seated = np.nonzero(row >= 0)[0]
-        if len(seated) == 0:
-            continue
-        out[i, seated] = names[row[seated]]
-        free = row < 0
-        # Joints grow along the travel: the sprocket behind is the last seated
-        # joint below, the one ahead the first above (round the loop).
-        pos = np.searchsorted(seated, j[free])
-        behind = row[seated[(pos - 1) % len(seated)]]
-        ahead = row[seated[pos % len(seated)]]
-        out[i, free] = [f"{names[a]}->{names[b]}" for a, b in zip(behind, ahead, strict=True)]
-    return out
+    seated = on >= 0
+    below = np.maximum.accumulate(np.where(seated, j, -1), axis=1)
+    below = np.where(below < 0, below[:, -1:], below)
+    above = np.minimum.accumulate(np.where(seated, j, n)[:, ::-1], axis=1)[:, ::-1]
+    above = np.where(above >= n, above[:, :1], above)
+    any_seated = seated.any(axis=1, keepdims=True)
+    i = np.arange(rows)[:, None]
+    behind = on[i, np.where(any_seated, below, 0)]
+    ahead = on[i, np.where(any_seated, above, 0)]
+    codes = np.where(seated, on, s + s * behind + ahead)
+    return np.where(any_seated, codes, s + s * s)
+
+
+def regions(ds: xr.Dataset, model=None) -> np.ndarray:
+    """(time, joint) array of region labels, see `region_codes`."""
+    codes, labels = region_codes(ds, model)
+    return np.array(labels, dtype=object)[codes]
 
 
 def tracked_link(ds: xr.Dataset, model, joint: int = 0) -> xr.Dataset:
@@ -175,7 +195,7 @@ def summary(ds: xr.Dataset, model=None) -> dict:
     tensioner and guide forces, speed fluctuation and timing error (SI). The
     Dataset describes itself: `model` is not needed."""
     t = ds["tension"].values
-    where = regions(ds, model)
+    codes, labels = region_codes(ds, model)
     out = {
         "tension_peak": float(t.max()),
         "tension_rms": float(np.sqrt(np.mean(t**2))),
@@ -183,11 +203,10 @@ def summary(ds: xr.Dataset, model=None) -> dict:
         # tracked link sees, robust against single impacts.
         "tension_peak_per_link": float(t.max(axis=0).mean()),
     }
-    for name in dict.fromkeys(where.ravel()):
-        sel = t[where == name]
-        if sel.size:
-            out[f"tension_peak_{name}"] = float(sel.max())
-            out[f"tension_rms_{name}"] = float(np.sqrt(np.mean(sel**2)))
+    for code in first_seen(codes):
+        sel, name = t[codes == code], labels[code]
+        out[f"tension_peak_{name}"] = float(sel.max())
+        out[f"tension_rms_{name}"] = float(np.sqrt(np.mean(sel**2)))
     if ds.sizes["tensioner"]:
         out["plunger_force_max"] = float(ds["plunger_force"].max())
         out["plunger_travel_range"] = float(

@@ -167,7 +167,7 @@ def simulate(
     sim.set_recording(every, settle)
     total = math.ceil(t_end / sim.dt)
     chunk = max(1, min(total, CHUNK_STEPS))
-    start = wallclock.perf_counter()
+    start, start_cpu = wallclock.perf_counter(), wallclock.thread_time()
     last_report = start
     done = 0
     while done < total:
@@ -187,6 +187,7 @@ def simulate(
                 flush=True,
             )
     wall = wallclock.perf_counter() - start
+    cpu = wallclock.thread_time() - start_cpu
     if progress and last_report > start:
         print(file=sys.stderr)
     attrs = {
@@ -202,6 +203,7 @@ def simulate(
         "preload_steps": relaxed[0],
         "preload_converged": int(relaxed[2]),
         "wall_time_s": wall,
+        "cpu_time_s": cpu,  # this thread's: the core steps on it, the GIL released
         "steps": sim.steps,
         "n_links": model.n_links,
         "notes": "; ".join(rest_notes(model, rest["plunger_displacement"])),

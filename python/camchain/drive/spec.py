@@ -21,6 +21,8 @@ def _plain(value: Any) -> Any:
         kind = getattr(type(value), "KIND", None)
         return {"kind": kind, **out} if kind else out
     if isinstance(value, list | tuple):
+        if all(type(v) is float for v in value):  # tables: no walk per number
+            return list(value)
         return [_plain(v) for v in value]
     return value
 
