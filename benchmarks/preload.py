@@ -21,7 +21,7 @@ from pathlib import Path
 from camchain._core import Simulation
 from camchain.config.drive import load_drive
 from camchain.drive import compile_drive, static_preload
-from camchain.drive.cases import tw550_drive, two_sprocket_drive
+from camchain.drive.cases import tw550_drive, tw550_drive_data, two_sprocket_drive
 from camchain.drive.equilibrium import rest_state
 from camchain.drive.headline import static_figures
 from camchain.drive.run import build, preload
@@ -34,6 +34,9 @@ ROLLER = Path(__file__).resolve().parents[1] / "examples" / "roller_chain_drive.
 def drives():
     """(name, config, cam loads, crank speeds [rpm])."""
     yield "tw550 drive (cam friction)", tw550_drive(), None, (1000.0, 6000.0)
+    spring = tw550_drive_data()
+    spring["tensioners"][0]["kind"] = "spring"
+    yield "tw550 drive, spring tensioner", load_drive(spring, "spring"), None, (1000.0,)
     engine = compile_engine(parse_config(read_config_text("tw550")[0], "tw550"), None, "tw550")
     loads = cam_load_tables(engine)
     yield "tw550 engine (valve-train loads)", engine.config.drive, loads, (6000.0,)

@@ -7,11 +7,12 @@ wrap, Newton's method fails: joints inside their clearance and pins clear of
 their flanks leave directions with no stiffness, and the contacts switch as it
 steps. So a dynamic relaxation (the core's, velocities damped) first brings
 the chain near rest with every contact engaged, and Newton's method on the
-free positions (velocities zero, so friction carries nothing: the rest state
-is the equilibrium of the other forces, as the pre-load's ending criterion
-intends) finishes it. Newton's step solves the sparse Jacobian of the core's
-state rates, differenced in column groups that touch disjoint rows. If Newton
-does not converge, the relaxation goes on and Newton is tried again, down to
+free positions (velocities zero and friction off, as in the pre-load's
+relaxation: the rest state is the equilibrium of the other forces) finishes
+it; it converges when every free state, bodies included, is balanced.
+Newton's step solves the sparse Jacobian of the core's state rates,
+differenced in column groups that touch disjoint rows. If Newton does not
+converge, the relaxation goes on and Newton is tried again, down to
 the relaxation's own ending criterion.
 """
 
@@ -26,14 +27,17 @@ from scipy.sparse.linalg import splu
 
 from camchain._core import Simulation, linearisation, state_rates
 from camchain.config.drive import DriveConfig
-from camchain.drive.layout import Wrap
+from camchain.drive.layout import Wrap, pitch_radius
 
 #: Velocity damping of the relaxation [1/s] (here and in the pre-load of each
-#: run, camchain.drive.run) and its limits. It ends when the fastest link moves
-#: at 1 % of the friction slip speed (1 mm/s): regularised friction then
-#: carries under 1 % of its Coulomb value, so the rest state is the
-#: equilibrium of the other forces whatever path led there. A state whose
-#: residual link acceleration is below rate x speed is at rest already.
+#: run, camchain.drive.run) and its limits. The relaxation is frictionless
+#: (contacts and pins, `assembly::relax`), so it tends to the equilibrium of
+#: the other forces whatever path led there. It ends when the fastest link is
+#: slower than RELAX_SPEED_TOL, where the damping holds at most m rate speed on
+#: a link (1.1e-5 N on tw550): the spring tw550's span, plunger and guide
+#: forces are then the static solve's within 1.0e-5 (1e-4 m/s leaves 2.2e-3;
+#: tests/test_drive_static_solve.py). A state whose residual acceleration is
+#: below rate x speed (the static solve's tolerance) is at rest already.
 RELAX_RATE = 500.0
 RELAX_TIME = 0.5
 RELAX_SPEED_TOL = 1e-5
@@ -48,9 +52,13 @@ NEWTON_ITERATIONS = 16
 #: Smallest share of a Newton step the line search tries.
 LINE_SEARCH_LEAST = 1e-3
 NEWTON_STEP = 1e-4
-#: Difference steps of lengths [m] and angles [rad] (as the modes study).
-STEP_LENGTH = 1e-9
-STEP_ANGLE = 1e-7
+#: Difference steps of lengths [m] and angles [rad]. A contact that carries
+#: less than k h is opened by a step h and its column holds the slope of the
+#: open side: at 1e-9 m the tw550 spring tensioner's rest (a link grazing the
+#: slack guide's end with 1e-3 N) defeated Newton (review2 R2). Rounding of
+#: the positions (1e-17 m, 1e-15 rad) stays 1e-6 of these.
+STEP_LENGTH = 1e-11
+STEP_ANGLE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -62,7 +70,8 @@ class Rest:
     relaxation_steps: int
     newton_iterations: int
     converged: bool
-    #: Largest residual link acceleration [m/s^2].
+    #: Largest residual acceleration [m/s^2] of any free state (angles times
+    #: their lever, `levers`).
     residual: float
 
 
@@ -83,11 +92,27 @@ def link_colours(n_links: int, runs: list[set[int]]) -> np.ndarray:
     return colour
 
 
+def levers(cfg: DriveConfig) -> dict[str, float]:
+    """Radius [m] at which each angle of the drive moves the chain: half a
+    pitch for a link, the pitch radius for a sprocket, the farthest shoe end
+    for a pivoting guide (other states are lengths: 1)."""
+    half = cfg.chain.pitch / 2
+    out = {f"link_angle[{i}]": half for i in range(cfg.chain.links)}
+    for i, s in enumerate(cfg.sprockets):
+        out[f"sprocket_angle[{i}]"] = pitch_radius(cfg.chain.pitch, s.teeth)
+    for i, g in enumerate(cfg.guides):
+        if g.pivot is not None:
+            ends = (g.shoe.start, g.shoe.end)
+            out[f"guide_angle[{i}]"] = max(math.dist(g.pivot, p) for p in ends)
+    return out
+
+
 class StaticProblem:
     """Residual link and body accelerations at positions x of the free states
     (velocities zero, drivers as in the simulation), and their Jacobian."""
 
-    def __init__(self, sim: Simulation, n_links: int, half_pitch: float):
+    def __init__(self, sim: Simulation, cfg: DriveConfig):
+        n_links, half_pitch = cfg.chain.links, cfg.chain.pitch / 2
         lin = linearisation(sim)
         self.sim = sim
         self.names = list(lin["names"])
@@ -99,7 +124,10 @@ class StaticProblem:
         self.h = np.where(angle, STEP_ANGLE, STEP_LENGTH)
         #: Step length measure: angles as the arc of half a pitch.
         self.scale = np.where(angle, half_pitch, 1.0)
-        self.links = np.flatnonzero(self.free < 2 * n_links)  # link x and y
+        #: Residual measure: an angle's acceleration times the radius at which
+        #: it moves the chain (`levers`), so every state is judged in m/s^2.
+        lever = levers(cfg)
+        self.lever = np.array([lever.get(self.names[i], 1.0) for i in self.free])
         self.n_links = n_links
         self.evaluations = 0
 
@@ -158,18 +186,21 @@ class StaticProblem:
             (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
         )
 
-    def residual_of_links(self, r: np.ndarray) -> float:
-        return float(np.abs(r[self.links]).max())
+    def largest_residual(self, r: np.ndarray) -> float:
+        """Largest residual acceleration [m/s^2] of any free state: links,
+        sprockets, sliders, guides and plungers (angles times their lever)."""
+        return float(np.abs(r * self.lever).max())
 
     def newton(self, x: np.ndarray, tol: float) -> tuple[np.ndarray, int, bool]:
-        """Newton's method from x, converged when the largest link acceleration
-        is below `tol`. Steps are capped at NEWTON_STEP and halved until they
-        lower the residual measured as each state's distance from its own
-        equilibrium (residual over the Jacobian's diagonal): contacts that
-        switch on and off would otherwise send it round in a cycle."""
+        """Newton's method from x, converged when the largest residual
+        acceleration (`largest_residual`) is below `tol`. Steps are capped at
+        NEWTON_STEP and halved until they lower the residual measured as each
+        state's distance from its own equilibrium (residual over the
+        Jacobian's diagonal): contacts that switch on and off would otherwise
+        send it round in a cycle."""
         r = self.residual(x)
         for it in range(NEWTON_ITERATIONS):
-            if self.residual_of_links(r) < tol:
+            if self.largest_residual(r) < tol:
                 return x, it, True
             jac = self.jacobian(x, r)
             try:
@@ -191,7 +222,7 @@ class StaticProblem:
                     break
                 share /= 2
             x, r = x + share * dx, trial
-        return x, NEWTON_ITERATIONS, self.residual_of_links(r) < tol
+        return x, NEWTON_ITERATIONS, self.largest_residual(r) < tol
 
 
 def rest_state(sim: Simulation, cfg: DriveConfig) -> Rest:
@@ -207,7 +238,7 @@ def rest_state(sim: Simulation, cfg: DriveConfig) -> Rest:
     while True:
         taken, _, _ = sim.relax(RELAX_RATE, budget - steps, max(speed, RELAX_SPEED_TOL))
         steps += taken
-        problem = StaticProblem(sim, cfg.chain.links, cfg.chain.pitch / 2)
+        problem = StaticProblem(sim, cfg)
         if sim.status != "running":  # diverged: the run reports it
             x, converged = problem.x(), False
             break
@@ -218,7 +249,7 @@ def rest_state(sim: Simulation, cfg: DriveConfig) -> Rest:
         speed /= 10
     if not converged:
         x = problem.x()
-    residual = problem.residual_of_links(problem.residual(x))
+    residual = problem.largest_residual(problem.residual(x))
     q = problem.q.copy()
     q[problem.free] = x
     return Rest(q, problem.names, steps, iterations, converged, residual)
