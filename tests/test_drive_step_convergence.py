@@ -18,6 +18,17 @@ design scatters by ~3 % from turn to turn and the optimised tw550 cams move
 the tight-span peak by 8 %, so a 2 % step error does not change a decision.
 The study behind the default: benchmarks/peak_convergence.py (integrate.rs
 DEFAULT_SAFETY says what it found).
+
+The hydraulic tensioner is held too, at 6000 rpm (the same runs) and at 1000
+rpm, where a too-large step once lifted the plunger off its pad (safety 1.0:
+in contact 0.94 of the time, 0.80 of the samples in full contact, against
+1.00 at 0.5): the time share in contact and the share of samples in full
+contact within 1 % (test_hydraulic_tensioner requires >= 99 %, so a 1 % loss
+is the whole margin), the mean plunger force within 1 % (a mean load, like
+the RMS), the plunger travel peak to peak within 10 % (the extreme of a run,
+scattering by a few % from run to run; 10 % of the 0.2 mm at 1000 rpm is
+0.02 mm, against a 12 mm stroke and the 0.5 mm test_hydraulic_tensioner
+allows at 6000 rpm).
 """
 
 import math
@@ -25,69 +36,109 @@ import math
 import pytest
 
 from camchain.drive import compile_engine_drive, simulate
-from camchain.drive.headline import span_figures
+from camchain.drive.headline import span_figures, tensioner_figures
 from camchain.drive.statistics import equivalence
 from camchain.engine import compile_engine, parse_config, read_config_text
 
 TOLERANCE = {"rms_N": 0.01, "peak_N": 0.02}
+PLUNGER_TOLERANCE = {
+    "contact_fraction": 0.01,
+    "samples_in_full_contact": 0.01,
+    "force_mean_N": 0.01,
+    "travel_pp_mm": 0.10,
+}
 RPM = 6000.0
 #: 12 short runs, not 6 long ones: the RMS of a run at the finer step wanders by
 #: ~0.5 % from run to run (a slow state), so more runs narrow its interval more
 #: than longer ones, for the same CPU (about 40 s in all).
 RUNS = 12
 REVS = 8
+#: 1000 rpm, for the plunger only: the runs agree closely (not chaotic there),
+#: so 6 runs of 3 turns (after 2 turns to settle, as test_hydraulic_tensioner).
+SLOW_RPM, SLOW_RUNS, SLOW_REVS = 1000.0, 6, 3
 
 
-def _ensemble(model, safety: float) -> tuple[list[dict], float]:
-    runs = []
-    for k in range(RUNS):
+def _ensemble(model, safety: float, rpm=RPM, runs=RUNS, revs=REVS):
+    """Per run: the span figures and, under "plunger", the tensioner figures."""
+    out = []
+    for k in range(runs):
         ds = simulate(
             model,
-            rpm=RPM * (1 + 1e-4 * k),
-            crank_revs=REVS,
-            settle_time=2 * 60 / RPM,
+            rpm=rpm * (1 + 1e-4 * k),
+            crank_revs=revs,
+            settle_time=2 * 60 / rpm,
             safety=safety,
             progress=False,
         )
         assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
-        runs.append(span_figures(ds, model))
-    return runs, ds.attrs["dt"]
+        out.append({**span_figures(ds, model), "plunger": tensioner_figures(ds)})
+    return out, ds.attrs["dt"]
 
 
-def _values(runs: list[dict], scale: float = 1.0) -> dict[tuple[str, str], list[float]]:
-    return {
-        (span, key): [scale * r[span][key] for r in runs] for span in runs[0] for key in TOLERANCE
-    }
+def _values(runs: list[dict]) -> dict[tuple[str, str], list[float]]:
+    """(span or "plunger", figure) -> the per-run values."""
+    spans = [s for s in runs[0] if s != "plunger"]
+    out = {(span, key): [r[span][key] for r in runs] for span in spans for key in TOLERANCE}
+    out |= {("plunger", key): [r["plunger"][key] for r in runs] for key in PLUNGER_TOLERANCE}
+    return out
+
+
+def _tolerance(key: tuple[str, str]) -> float:
+    return (PLUNGER_TOLERANCE if key[0] == "plunger" else TOLERANCE)[key[1]]
 
 
 def _verdicts(coarse, fine):
-    return {k: equivalence(coarse[k], fine[k], TOLERANCE[k[1]], paired=True) for k in coarse}
+    return {k: equivalence(coarse[k], fine[k], _tolerance(k), paired=True) for k in coarse}
 
 
 @pytest.fixture(scope="module")
-def tw550_ensembles():
+def tw550_model():
     text = read_config_text("tw550")[0]
-    model = compile_engine_drive(compile_engine(parse_config(text, "tw550"), None, "tw550"))
-    default = model.config.run.step_safety
-    return _ensemble(model, default), _ensemble(model, default / 2)
+    return compile_engine_drive(compile_engine(parse_config(text, "tw550"), None, "tw550"))
+
+
+@pytest.fixture(scope="module")
+def tw550_ensembles(tw550_model):
+    default = tw550_model.config.run.step_safety
+    return _ensemble(tw550_model, default), _ensemble(tw550_model, default / 2)
+
+
+@pytest.fixture(scope="module")
+def slow_ensembles(tw550_model):
+    default = tw550_model.config.run.step_safety
+    slow = {"rpm": SLOW_RPM, "runs": SLOW_RUNS, "revs": SLOW_REVS}
+    return _ensemble(tw550_model, default, **slow), _ensemble(tw550_model, default / 2, **slow)
 
 
 def test_default_step_gives_the_span_rms_and_peak_figures_of_half_the_step(tw550_ensembles):
     (coarse, dt), (fine, dt_fine) = tw550_ensembles
     assert dt_fine == pytest.approx(dt / 2)
     verdicts = _verdicts(_values(coarse), _values(fine))
-    assert len(verdicts) == 12  # six spans, two figures
+    assert len(verdicts) == 16  # six spans, two figures; four of the plunger
     failed = {f"{span} {key}": str(e) for (span, key), e in verdicts.items() if not e.holds}
     assert not failed, failed
 
 
-def test_the_replicate_test_rejects_a_bias_of_its_tolerance(tw550_ensembles):
-    # The fine runs moved by the tolerance, away from the coarse ones: a
-    # test of 'no difference detected' would pass this wherever the runs
+def test_default_step_gives_the_plunger_figures_of_half_the_step_at_1000_rpm(slow_ensembles):
+    (coarse, dt), (fine, dt_fine) = slow_ensembles
+    assert dt_fine == pytest.approx(dt / 2)
+    verdicts = {
+        k: e for k, e in _verdicts(_values(coarse), _values(fine)).items() if k[0] == "plunger"
+    }
+    assert len(verdicts) == 4
+    failed = {key: str(e) for (_, key), e in verdicts.items() if not e.holds}
+    assert not failed, failed
+
+
+def test_the_replicate_test_rejects_a_bias_of_its_tolerance(tw550_ensembles, slow_ensembles):
+    # The fine runs moved by the tolerance (a hair past it, so that a figure
+    # without scatter is not decided by rounding), away from the coarse ones:
+    # a test of 'no difference detected' would pass this wherever the runs
     # scatter, the equivalence test must fail every figure.
-    (coarse, _), (fine, _) = tw550_ensembles
-    a = _values(coarse)
-    for key, e in _verdicts(a, _values(fine)).items():
-        tol = TOLERANCE[key[1]]
-        shifted = [v * (1 + math.copysign(tol, e.change)) for v in _values(fine)[key]]
-        assert not equivalence(a[key], shifted, tol, paired=True).holds, key
+    for (coarse, _), (fine, _) in (tw550_ensembles, slow_ensembles):
+        a, b = _values(coarse), _values(fine)
+        for key, e in _verdicts(a, b).items():
+            tol = _tolerance(key)
+            shift = 1 + math.copysign(tol * (1 + 1e-9), e.change)
+            shifted = [v * shift for v in b[key]]
+            assert not equivalence(a[key], shifted, tol, paired=True).holds, key
