@@ -51,8 +51,10 @@ def test_regression_preload_relaxation_takes_a_fraction_of_the_steps(tw550):
     # 0.05 s run). Now a shorter relaxation, once, at compile, then Newton's
     # method; the runs take none.
     model, taut = tw550
-    before, _, _ = preload(build(taut, rpm=6000.0)[0])
-    assert before > 30000
+    sim = build(taut, rpm=6000.0)[0]
+    before, _, _ = preload(sim)
+    # About 45 ms of relaxation (35,840 steps at safety 0.5, 21,760 at 0.8).
+    assert before * sim.dt > 0.038
     assert model.rest.relaxation_steps < 0.5 * before
     assert model.rest.newton_iterations <= 16
     for rpm in (1000.0, 6000.0):

@@ -15,8 +15,8 @@
 //! contact stiffness at the reference depth and the friction anchor's
 //! stiffness (two contact points per link; the Hunt-Crossley damping
 //! k delta^e chi grows from zero with the penetration and is capped at
-//! m / dt_limit, `Model::cap_contact_damping`, so it is left out: the
-//! undamped bound ran stable to 1.3x on tw550), m_pin the
+//! m / dt_limit, `Model::cap_contact_damping`, so it is left out of the
+//! bound and the default safety leaves room for it, see DEFAULT_SAFETY), m_pin the
 //! link mass seen at a pin transverse to the link,
 //! 1/m_pin = 1/m + (p/2)^2/I, and for a plunger its springs, oil spring at
 //! the smallest chamber and damper. Velocity Verlet with the damping taken
@@ -37,19 +37,29 @@ use crate::geometry::vec2::turn_small;
 use crate::model::{Model, SprocketMotion, DIVERGED_STRETCH_PER_PITCH};
 use crate::state;
 
-/// Fraction of the stability limit used by default, chosen over ensembles
-/// of tw550 runs (paired, benchmarks/peak_convergence.py): halving it keeps
-/// span RMS within 1 % and the per-turn peak figures within 2 %
-/// (tests/test_drive_step_convergence.py). Since friction sticks at the
-/// contacts and the pins, safety 1.0 keeps the span figures within 0.4 %
-/// (RMS) and 0.75 % (per-turn peaks, 95 % interval ends) of safety 0.25 at
-/// 1000 and 6000 rpm; the earlier step dependence (1000 rpm RMS 1.5-2.4 %
-/// low at 1.0) was the regularised friction, a damper mu N / v_slip far past
-/// the explicit limit. It stays 0.5 because at 1.0 the hydraulic plunger
-/// leaves its pad at 1000 rpm (contact 0.94 of the time against 1.00 in
-/// tests/test_hydraulic_tensioner.py): a figure the replicate test does not
-/// yet cover. Runs stay stable to 1.2x the limit.
-pub const DEFAULT_SAFETY: f64 = 0.5;
+/// Fraction of the stability limit used by default. The limit (the step
+/// rule above) counts the bushing damping, not the contact damping, so at
+/// safety 1.0 the bushing uses up velocity Verlet's damped bound
+/// zeta < (1 - a^2) / 2a, a = omega dt / 2 (tw550 link pins at 2.5 us:
+/// a 0.83, zeta_max 0.18, bushing 0.17), and a damped contact makes its link's
+/// top mode grow until the contact opens: tw550's links chatter on the
+/// tensioner arm's shoe (guide contacts damped up to their cap,
+/// `Model::cap_contact_damping`, 354 N s/m) and the plunger's pad, shaken
+/// with the arm, loses its force (1000 rpm: in contact 0.93 of the time,
+/// 0.78 of the samples fully, against 1.00 at 0.5 and 0.8; the guide cap cut
+/// to 10 N s/m, inside the bound, holds it on at 1.0; the tooth cap does not).
+/// At 0.8 (tw550: 2.0 us after fitting to the sample interval, a 0.67,
+/// zeta_max 0.42) the bound leaves 300 N s/m per link above the bushing,
+/// room for two impacts at their peak damping alpha(r) sqrt(k m) (112 N s/m
+/// each at r = 0.8; 0.9 leaves 166). Paired ensembles of tw550 at 0.8
+/// against 0.4 (tests/test_drive_step_convergence.py: 12 x 8 turns at 6000
+/// rpm, 6 x 3 at 1000 rpm; 95 % intervals): span RMS within +0.24 %,
+/// per-turn peaks within +0.94 % (inlet; crank -0.85..+0.35 %), plunger in
+/// contact 1.00 at both, mean plunger force within 0.56 %, travel p-p within
+/// 7.9 % (a run's extreme). Earlier (friction sticking, safety 0.5 default)
+/// 1.0 kept the span figures within 0.4 % / 0.75 % of 0.25: the span figures
+/// do not see the chatter, the plunger does. Runs stay stable to 1.2x.
+pub const DEFAULT_SAFETY: f64 = 0.8;
 
 /// The step the solver uses and why.
 #[derive(Clone, Debug)]

@@ -288,8 +288,9 @@ impl Model {
 
     /// The largest damping coefficient chi k delta^e of each contact law: the
     /// mass it acts on (a link at a pin, the lightest plunger) over the step
-    /// rule's stability limit, m / dt_limit, a quarter of the explicit bound
-    /// 2 m / dt of a damper alone at the default half-limit step. A contact that
+    /// rule's stability limit, m / dt_limit, 0.4 of the explicit bound
+    /// 2 m / dt of a damper alone at the default step (safety 0.8; a quarter
+    /// at 0.5; with the link's springs see `DEFAULT_SAFETY`). A contact that
     /// closed slowly and is then pressed hard (chi = alpha / v_impact grows
     /// without bound as v_impact -> 0) is held there; an impact itself stays
     /// below it while alpha(r) sqrt(k / m) dt_limit < 1 (0.37 sqrt(k / m) dt_limit

@@ -126,7 +126,7 @@ def simulate(
     pressure over the first milliseconds (the plunger moves about 0.3 mm), so
     the first turns are not yet the running state: record after settling.
 
-    Step: `dt` if given, else `safety` (default ``run.step_safety`` = 0.5)
+    Step: `dt` if given, else `safety` (default ``run.step_safety`` = 0.8)
     times the stability limit 2 / omega_max of velocity Verlet, with
     omega_max^2 = (4 k_bushing + 2 k_contact) / m_pin from the stiffest
     elements (m_pin: link mass seen at a pin, 1/m_pin = 1/m + (p/2)^2 / I);
