@@ -50,14 +50,14 @@ pub(crate) fn sprocket_centre(m: &Model, q: &[f64], v: &[f64], k: usize) -> ([f6
 }
 
 /// Where detection writes: the contact list and the divergence extremes.
-struct Sink<'a> {
-    contacts: &'a mut Vec<LinkContact>,
-    extremes: &'a mut Extremes,
+pub(crate) struct Sink<'a> {
+    pub(crate) contacts: &'a mut Vec<LinkContact>,
+    pub(crate) extremes: &'a mut Extremes,
 }
 
 impl Sink<'_> {
     #[inline(always)]
-    fn found(&mut self, law_depth: f64, kind: u8, body: usize, c: LinkContact) {
+    pub(crate) fn found(&mut self, law_depth: f64, kind: u8, body: usize, c: LinkContact) {
         self.extremes
             .note_depth(c.contact.depth, law_depth, kind, body, c.link);
         self.contacts.push(c);
@@ -70,7 +70,7 @@ impl Sink<'_> {
 /// far above the error of `fast_atan2`, so the choice is the one `fast_atan2`
 /// would make, without it.
 #[inline(always)]
-fn nearest_tooth(
+pub(crate) fn nearest_tooth(
     sp: &Sprocket,
     rel: [f64; 2],
     cphi: f64,

@@ -6,13 +6,13 @@
 use std::f64::consts::TAU;
 
 use crate::contact_memory::{guide_feature, tooth_feature};
-use crate::contacts::{self, apply_contacts, link_edge, sprocket_centre};
+use crate::contacts::{self, apply_contacts, link_edge, nearest_tooth, sprocket_centre, Sink};
 use crate::data::{Against, Data, LinkContact, WHERE_GUIDE, WHERE_TOOTH};
 use crate::data::{Extremes, Pins};
 use crate::evaluate::{guide_and_sprocket_motion, tensioners};
 use crate::forces::bushing;
 use crate::geometry::link::LinkShape;
-use crate::geometry::pair::{circle_edge, circle_in_arc, edge_edge, point_convex_arc, Edge};
+use crate::geometry::pair::{circle_edge, circle_in_arc, point_convex_arc, Edge};
 use crate::geometry::shoe::place;
 use crate::geometry::tooth::{edge_to_world, ToothShape};
 use crate::geometry::vec2::{add, dot, fast_atan2, scale, sub};
@@ -37,7 +37,14 @@ pub const VARIANTS: &[(&str, Step)] = &[
     ("two-pass bushings", |m, d, dt| {
         step_with(m, d, dt, with_two_pass_bushings)
     }),
-    ("kinematics without bounds checks (today)", integrate::step),
+    (
+        "kinematics without bounds checks (main at 08:01)",
+        |m, d, dt| step_with(m, d, dt, with_bounds_free_kinematics),
+    ),
+    (
+        "flank pairs skip the tooth ends when clear (today)",
+        integrate::step,
+    ),
 ];
 
 /// The evaluation with stages `kinematics`, `bushings`, tooth and guide
@@ -70,7 +77,7 @@ fn with_new_detection(m: &Model, d: &mut Data) {
         d,
         kinematics,
         bushings,
-        contacts::detect_tooth_contacts,
+        detect_tooth_contacts_every_end,
         contacts::detect_guide_contacts,
     );
 }
@@ -81,7 +88,18 @@ fn with_two_pass_bushings(m: &Model, d: &mut Data) {
         d,
         kinematics,
         joints::bushings,
-        contacts::detect_tooth_contacts,
+        detect_tooth_contacts_every_end,
+        contacts::detect_guide_contacts,
+    );
+}
+
+fn with_bounds_free_kinematics(m: &Model, d: &mut Data) {
+    evaluate_stages(
+        m,
+        d,
+        crate::evaluate::kinematics,
+        joints::bushings,
+        detect_tooth_contacts_every_end,
         contacts::detect_guide_contacts,
     );
 }
@@ -331,7 +349,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                 edge_to_world(ahead, centre, eu, ew),
                             )
                         };
-                        let nc = edge_edge(&link, &tooth, max_depth, &mut pair);
+                        let nc = edge_edge_every_end(&link, &tooth, max_depth, &mut pair);
                         for c in &pair[..nc] {
                             let entry = LinkContact {
                                 link: i,
@@ -485,6 +503,215 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
                         found(d, max_depth, WHERE_GUIDE, g, entry(c, 2 + e));
                     }
                 }
+            }
+        }
+    }
+}
+
+/// `pair::edge_edge` as in main at 08:01: all four ends tested.
+/// Edge of a link against an edge of another body: the end points of each
+/// segment tested against the other. Two nearly parallel overlapping segments
+/// give the two ends of their overlap, a discrete line load. Returns the
+/// number of contacts written to `out` (at most 4).
+#[inline]
+fn edge_edge_every_end(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
+    let mut n = 0;
+    for (vertex, t) in [(0, link.t0), (1, link.t1)] {
+        let p = link.at(t);
+        if let Some(depth) = body.depth_of(p, max_depth) {
+            out[n] = Contact {
+                point: p,
+                normal: body.normal,
+                depth,
+                vertex,
+            };
+            n += 1;
+        }
+    }
+    for (vertex, t) in [(2, body.t0), (3, body.t1)] {
+        let p = body.at(t);
+        if let Some(depth) = link.depth_of(p, max_depth) {
+            out[n] = Contact {
+                point: p,
+                normal: scale(link.normal, -1.0),
+                depth,
+                vertex,
+            };
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Tooth detection as in main at 08:01, every end of a flank pair tested.
+pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
+    let n = m.n_links;
+    let sense = m.sense;
+    let max_depth = m.tooth_contact.max_depth;
+    // Local views: nothing below reloads through `d` after a contact is pushed.
+    let Data {
+        ref q,
+        ref v,
+        ref cs,
+        ref sn,
+        ref pins,
+        ref mut contacts,
+        ref mut extremes,
+        ref mut last_tooth,
+        ..
+    } = *d;
+    let (cs, sn) = (&cs[..n], &sn[..n]);
+    let (rear, front) = (&pins.rear[..n], &pins.front[..n]);
+    let mut sink = Sink { contacts, extremes };
+    let n_pins = if m.closed { n } else { n + 1 };
+    for (k, sp) in m.sprockets.iter().enumerate() {
+        let (centre, _) = sprocket_centre(m, q, v, k);
+        let (sphi, cphi) = q[m.layout.sprocket_angle.start + k].sin_cos();
+        let last = &mut last_tooth[k * (n + 1)..k * (n + 1) + n_pins];
+        let mut pair = [Contact::default(); 4];
+        // Pins: the rear pin of every link, plus the front pin of the last
+        // link of an open strand.
+        for (j, last) in last.iter_mut().enumerate() {
+            let pin = if j < n { rear[j] } else { front[n - 1] };
+            let rel = sub(pin, centre);
+            let r2 = dot(rel, rel);
+            if r2 < sp.detect_r2_min || r2 > sp.detect_r2_max {
+                continue;
+            }
+            let (tooth_k, eu) = nearest_tooth(sp, rel, cphi, sphi, last);
+            let end_pin = usize::from(j >= n);
+            let ew = [-sense * eu[1], sense * eu[0]];
+            match (&sp.tooth, &m.shape) {
+                (
+                    ToothShape::Silent { behind, ahead },
+                    LinkShape::Silent {
+                        flank_t_min,
+                        flank_t_max,
+                        flank_dir,
+                        flank_normal,
+                        ..
+                    },
+                ) => {
+                    let has_behind = m.closed || j > 0;
+                    let has_ahead = j < n;
+                    let links = [if j == 0 { n - 1 } else { j - 1 }, j];
+                    for (side, &i) in links.iter().enumerate() {
+                        if (side == 0 && !has_behind) || (side == 1 && !has_ahead) {
+                            continue;
+                        }
+                        let ex = [cs[i], sn[i]];
+                        let en = [-sense * sn[i], sense * cs[i]];
+                        let (link, tooth) = if side == 0 {
+                            (
+                                link_edge(
+                                    front[i],
+                                    ex,
+                                    en,
+                                    *flank_dir,
+                                    *flank_normal,
+                                    *flank_t_min,
+                                    *flank_t_max,
+                                ),
+                                edge_to_world(behind, centre, eu, ew),
+                            )
+                        } else {
+                            (
+                                link_edge(
+                                    rear[i],
+                                    ex,
+                                    en,
+                                    [-flank_dir[0], flank_dir[1]],
+                                    [-flank_normal[0], flank_normal[1]],
+                                    *flank_t_min,
+                                    *flank_t_max,
+                                ),
+                                edge_to_world(ahead, centre, eu, ew),
+                            )
+                        };
+                        let nc = edge_edge_every_end(&link, &tooth, max_depth, &mut pair);
+                        for c in &pair[..nc] {
+                            let entry = LinkContact {
+                                link: i,
+                                against: Against::Tooth(k),
+                                contact: *c,
+                                feature: tooth_feature(tooth_k, side, c.vertex as usize),
+                                friction: true,
+                                force: [0.0, 0.0],
+                            };
+                            sink.found(max_depth, WHERE_TOOTH, k, entry);
+                        }
+                    }
+                }
+                (
+                    ToothShape::Roller {
+                        seat_centre,
+                        seat_radius,
+                        cos_half_seat,
+                        behind,
+                        ahead,
+                    },
+                    LinkShape::Roller { roller_radius },
+                ) => {
+                    let map = |v: [f64; 2]| add(centre, add(scale(eu, v[0]), scale(ew, v[1])));
+                    let seat = map(*seat_centre);
+                    let inward = scale(eu, -1.0);
+                    let hits = [
+                        circle_in_arc(
+                            pin,
+                            *roller_radius,
+                            seat,
+                            *seat_radius,
+                            inward,
+                            *cos_half_seat,
+                            max_depth,
+                        ),
+                        circle_edge(
+                            pin,
+                            *roller_radius,
+                            &edge_to_world(behind, centre, eu, ew),
+                            max_depth,
+                        ),
+                        circle_edge(
+                            pin,
+                            *roller_radius,
+                            &edge_to_world(ahead, centre, eu, ew),
+                            max_depth,
+                        ),
+                    ];
+                    // The roller belongs to the link ahead (the last link for the end pin).
+                    let i = j.min(n - 1);
+                    for (piece, c) in hits.iter().enumerate() {
+                        let Some(c) = c else { continue };
+                        // A free roller: no friction torque reaches the link.
+                        let entry = LinkContact {
+                            link: i,
+                            against: Against::Tooth(k),
+                            contact: *c,
+                            feature: tooth_feature(tooth_k, end_pin, piece),
+                            friction: false,
+                            force: [0.0, 0.0],
+                        };
+                        sink.found(max_depth, WHERE_TOOTH, k, entry);
+                    }
+                }
+                (ToothShape::Outline { edges }, LinkShape::Roller { roller_radius }) => {
+                    let i = j.min(n - 1);
+                    for (piece, e) in edges.iter().enumerate() {
+                        let edge = edge_to_world(e, centre, eu, ew);
+                        if let Some(c) = circle_edge(pin, *roller_radius, &edge, max_depth) {
+                            let entry = LinkContact {
+                                link: i,
+                                against: Against::Tooth(k),
+                                contact: c,
+                                feature: tooth_feature(tooth_k, end_pin, piece),
+                                friction: false,
+                                force: [0.0, 0.0],
+                            };
+                            sink.found(max_depth, WHERE_TOOTH, k, entry);
+                        }
+                    }
+                }
+                _ => unreachable!("tooth shape is compiled from the link shape"),
             }
         }
     }

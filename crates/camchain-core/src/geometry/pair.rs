@@ -3,8 +3,9 @@
 use super::vec2::{add, dot, scale, sub};
 use super::Contact;
 
-/// A straight edge of a body: points `origin + t dir`, t in [t0, t1]; body
-/// material lies on the side opposite to the unit `normal`.
+/// A straight edge of a body: points `origin + t dir`, t in [t0, t1], `dir`
+/// a unit vector across the unit `normal`; body material lies on the side
+/// opposite to the normal.
 #[derive(Clone, Copy, Debug)]
 pub struct Edge {
     pub origin: [f64; 2],
@@ -24,7 +25,12 @@ impl Edge {
     #[inline(always)]
     pub fn depth_of(&self, p: [f64; 2], max_depth: f64) -> Option<f64> {
         let r = sub(p, self.origin);
-        let depth = -dot(r, self.normal);
+        self.depth_over(r, -dot(r, self.normal), max_depth)
+    }
+
+    /// `depth_of` for the point at `r` from the origin, `depth` below the line.
+    #[inline(always)]
+    fn depth_over(&self, r: [f64; 2], depth: f64, max_depth: f64) -> Option<f64> {
         if depth <= 0.0 || depth > max_depth {
             return None;
         }
@@ -36,16 +42,31 @@ impl Edge {
     }
 }
 
+/// Height a link edge's two ends must both keep above another body's surface
+/// line [m] for `edge_edge` to skip that body's ends: far above the rounding
+/// of coordinates (1e-17 m at 0.1 m), far below any contact depth.
+pub const CLEAR: f64 = 1e-12;
+
 /// Edge of a link against an edge of another body: the end points of each
 /// segment tested against the other. Two nearly parallel overlapping segments
 /// give the two ends of their overlap, a discrete line load. Returns the
 /// number of contacts written to `out` (at most 4).
+///
+/// Both ends of the link edge clear above the body's surface line (by
+/// `CLEAR`), with the link's outward normal not along the body's: then the
+/// whole link edge is clear, its material lies further out still, and no end
+/// of the body's edge (on that line) can lie in it, so they are not tested.
+/// (Each edge's `dir` is a unit vector across its `normal`.)
 #[inline]
 pub fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
     let mut n = 0;
+    let mut clear = true;
     for (vertex, t) in [(0, link.t0), (1, link.t1)] {
         let p = link.at(t);
-        if let Some(depth) = body.depth_of(p, max_depth) {
+        let r = sub(p, body.origin);
+        let depth = -dot(r, body.normal);
+        clear &= depth < -CLEAR;
+        if let Some(depth) = body.depth_over(r, depth, max_depth) {
             out[n] = Contact {
                 point: p,
                 normal: body.normal,
@@ -54,6 +75,9 @@ pub fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4
             };
             n += 1;
         }
+    }
+    if clear && dot(link.normal, body.normal) <= 0.0 {
+        return n;
     }
     for (vertex, t) in [(2, body.t0), (3, body.t1)] {
         let p = body.at(t);
@@ -200,6 +224,35 @@ mod tests {
         };
         let mut out = [Contact::default(); 4];
         assert_eq!(edge_edge(&link, &flat(0.0), 1e-3, &mut out), 0);
+    }
+
+    #[test]
+    fn a_body_end_in_a_link_edge_clear_of_the_body_line_is_found() {
+        // The link edge's ends are both above the body's line, but it is
+        // tilted with its normal partly along the body's, and the body's end
+        // (1, 0) lies 0.1 mm inside it: the end test must still run.
+        let depth = 1e-4;
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let normal = [-h, h];
+        let link = Edge {
+            origin: add([1.0, 0.0], scale(normal, depth)),
+            dir: [h, h],
+            normal,
+            t0: -0.5 * depth,
+            t1: 1e-3,
+        };
+        assert!(link.at(link.t0)[1] > CLEAR && link.at(link.t1)[1] > CLEAR);
+        let mut out = [Contact::default(); 4];
+        assert_eq!(edge_edge(&link, &flat(0.0), 1e-3, &mut out), 1);
+        assert_eq!(out[0].vertex, 3);
+        assert!((out[0].depth - depth).abs() < 1e-15);
+        // Turned to face the body (normals opposed), the same clear edge has
+        // its material above it: nothing.
+        let facing = Edge {
+            normal: [h, -h],
+            ..link
+        };
+        assert_eq!(edge_edge(&facing, &flat(0.0), 1e-3, &mut out), 0);
     }
 
     #[test]
