@@ -12,9 +12,11 @@ one), the change with its 95 % confidence interval (paired by run: run k of
 every ensemble has the same crank speed) and the equivalence verdict against
 the tolerances of the replicate test (camchain.drive.statistics.equivalence;
 1 % RMS, 2 % peak). The single largest tension of a run is shown for
-contrast. Not a test: nothing is asserted. Process CPU time per run is
-printed; last line ``worst_peak_ci_percent=X`` (the largest |end| of a span
-peak's confidence interval over the halvings).
+contrast. The plunger's figures (time share on its pad, samples in full
+contact, mean force, travel p-p) get the same table and verdicts, against
+the replicate test's plunger tolerances. Not a test: nothing is asserted.
+Process CPU time per run is printed; last line ``worst_peak_ci_percent=X``
+(the largest |end| of a span peak's confidence interval over the halvings).
 
     .venv/bin/python benchmarks/peak_convergence.py [--rpm 6000] [--runs 6] [--revs 16]
         [--safety 0.5,0.25] [--tensioner hydraulic|spring]
@@ -38,12 +40,18 @@ import time
 import numpy as np
 
 from camchain.drive import compile_engine_drive, simulate
-from camchain.drive.headline import span_figures
+from camchain.drive.headline import span_figures, tensioner_figures
 from camchain.drive.statistics import equivalence, mean_and_se
 from camchain.engine import compile_engine, parse_config, read_config_text
 
 #: Tolerances of the replicate test (tests/test_drive_step_convergence.py).
 TOLERANCE = {"rms_N": 0.01, "peak_N": 0.02}
+PLUNGER_TOLERANCE = {
+    "contact_fraction": 0.01,
+    "samples_in_full_contact": 0.01,
+    "force_mean_N": 0.01,
+    "travel_pp_mm": 0.10,
+}
 
 #: Text edits of tw550.toml per --physics variant: (old, new, expected count).
 PHYSICS = {
@@ -85,6 +93,7 @@ def ensemble(model, rpm, runs, revs, safety, interval) -> list[dict]:
         )
         figures = span_figures(ds, model)
         figures["largest"] = {"peak_N": float(ds["tension"].max()), "rms_N": np.nan}
+        figures["plunger"] = tensioner_figures(ds)
         out.append(figures)
         print(
             f"  run {k} safety {safety:g} (dt {ds.attrs['dt'] * 1e6:.4g} us): "
@@ -120,7 +129,7 @@ def main() -> None:
         f"{args.rpm:.0f} rpm, {args.runs} runs of {args.revs:g} crank turns; "
         "ensemble mean +- SE [N]:"
     )
-    spans = list(results[safeties[0]][0])
+    spans = [s for s in results[safeties[0]][0] if s != "plunger"]
     header = "".join(f"{'safety ' + format(s, 'g'):>20}" for s in safeties)
     print(f"{'span':<10}{'figure':<8}{header}")
     for span in spans:
@@ -129,6 +138,9 @@ def main() -> None:
             if np.isfinite(est[0].mean):
                 cells = "".join(f"{e.mean:12.1f} +-{e.se:5.1f}" for e in est)
                 print(f"{span:<10}{label:<8}{cells}")
+    for key in PLUNGER_TOLERANCE:
+        est = [mean_and_se([r["plunger"][key] for r in results[s]]) for s in safeties]
+        print(f"plunger {key:<24}" + "".join(f"{e.mean:10.4f} +-{e.se:7.4f}" for e in est))
     worst = 0.0
     finest = min(safeties)
     pairs = [(s, h) for s in safeties for h in safeties if abs(h - s / 2) < 1e-12]
@@ -146,6 +158,9 @@ def main() -> None:
                 if key == "peak_N" and span != "largest":
                     worst = max(worst, abs(e.low), abs(e.high))
                 print(f"  {span:<10}{label:<6}{e}")
+        for key, tolerance in PLUNGER_TOLERANCE.items():
+            a, b = ([r["plunger"][key] for r in results[x]] for x in (s, half))
+            print(f"  plunger {key:<24}{equivalence(a, b, tolerance, paired=True)}")
     print(f"worst_peak_ci_percent={100 * worst:.2f}")
 
 
