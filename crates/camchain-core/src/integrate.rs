@@ -51,9 +51,10 @@ use crate::state;
 /// At 0.8 (tw550: 2.0 us after fitting to the sample interval, a 0.67,
 /// zeta_max 0.42) the bound leaves 300 N s/m per link above the bushing,
 /// room for two impacts at their peak damping alpha(r) sqrt(k m) (112 N s/m
-/// each at r = 0.8; 0.9 leaves 166). Paired ensembles of tw550 at 0.8
-/// against 0.4 (tests/test_drive_step_convergence.py: 12 x 8 turns at 6000
-/// rpm, 6 x 3 at 1000 rpm; 95 % intervals): span RMS within +0.24 %,
+/// each at r = 0.8; 0.9 leaves 166, and there at 6000 rpm 0.997 of the
+/// samples keep the plunger fully on its pad, 0.955 at 1.0). Paired
+/// ensembles of tw550 at 0.8 against 0.4 (tests/test_drive_step_convergence.py:
+/// 12 x 8 turns at 6000 rpm, 6 x 3 at 1000 rpm; 95 % intervals): span RMS within +0.24 %,
 /// per-turn peaks within +0.94 % (inlet; crank -0.85..+0.35 %), plunger in
 /// contact 1.00 at both, mean plunger force within 0.56 %, travel p-p within
 /// 7.9 % (a run's extreme). Earlier (friction sticking, safety 0.5 default)

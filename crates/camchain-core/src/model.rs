@@ -294,8 +294,11 @@ impl Model {
     /// closed slowly and is then pressed hard (chi = alpha / v_impact grows
     /// without bound as v_impact -> 0) is held there; an impact itself stays
     /// below it while alpha(r) sqrt(k / m) dt_limit < 1 (0.37 sqrt(k / m) dt_limit
-    /// at r = 0.8), so its restitution is kept. Set by `Simulation::new` from
-    /// its step rule (uncapped until then).
+    /// at r = 0.8), so its restitution is kept. A contact closed at rest (the
+    /// plunger on its pad from the static pre-load) is damped at the cap all
+    /// run, so there the cap is physics: a tenth of it moves tw550's 6000 rpm
+    /// span RMS by +1.4..2.0 % and its peaks by +2..5 %. Set by `Simulation::new`
+    /// from its step rule (uncapped until then).
     pub fn cap_contact_damping(&mut self, dt: f64) {
         let m_pin = self.link_pin_mass();
         let lightest = self.tensioners.iter().map(|t| t.mass).reduce(f64::min);
