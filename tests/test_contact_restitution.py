@@ -46,6 +46,7 @@ def test_a_link_contact_below_the_deliverable_restitution_is_refused(key):
         compile_drive(drive(**{key: {"restitution": 0.3}}), at_rest=False)
     message = str(error.value)
     assert f"{key}.restitution = 0.3" in message and ">= 0.605" in message
+    assert "stiffness 1e+08 N/m," in message  # the unit as the config writes it
     compile_drive(drive(**{key: {"restitution": 0.61}}), at_rest=False)
 
 

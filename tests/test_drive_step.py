@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from camchain.config.drive import load_drive
+from camchain._core import Simulation
+from camchain.config.drive import RunConfig, load_drive
 from camchain.drive import compile_drive, simulate, static_preload
 from camchain.drive.cases import tw550_drive_data
 from camchain.drive.run import build
@@ -21,6 +22,16 @@ def test_regression_step_rule_includes_damping_so_a_stiff_plunger_damper_runs():
     assert sim.dt < 2 * 15e-3 / 20000.0
     ds = simulate(model, rpm=6000, t_end=4e-3, settle_time=1e-3, progress=False)
     assert ds.attrs["status"] == "running", ds.attrs["diagnostic"]
+
+
+def test_the_core_default_step_is_the_config_default():
+    # The default stands twice: integrate.rs DEFAULT_SAFETY (a Simulation
+    # made without a safety: the static solve's) and run.step_safety (the
+    # runs'). Moved together (0.5 -> 0.8); this keeps them together.
+    spec = compile_drive(load_drive(tw550_drive_data()), at_rest=False).spec_json()
+    given = Simulation(spec, None, RunConfig().step_safety)
+    assert Simulation(spec).dt == given.dt
+    assert given.dt == pytest.approx(RunConfig().step_safety * given.dt_limit, rel=1e-12)
 
 
 def test_regression_sample_interval_is_the_one_asked_for():

@@ -191,7 +191,7 @@ def register(sub) -> None:
         "--dt",
         type=positive("s", "time"),
         default=None,
-        help="time step in s (default: half the explicit stability limit)",
+        help="time step in s (default: run.step_safety times the explicit stability limit)",
     )
     p.add_argument(
         "--cams",

@@ -283,10 +283,11 @@ def check_restitution(cfg: DriveConfig, dt_limit: float) -> None:
     for key, law, mass, cap_mass in contact_laws_in_use(cfg):
         least = smallest_restitution(law.stiffness, law.exponent, mass, cap_mass / dt_limit)
         if law.restitution < least:
+            unit = "N/m" if law.exponent == 1 else f"N/m^{law.exponent:g}"
             raise ConfigError(
                 f"drive.{key}.restitution = {law.restitution:g}: this drive's {key} can "
                 f"deliver restitution >= {math.ceil(least * 1000) / 1000:g} (stiffness "
-                f"{law.stiffness:.4g} N/m^{law.exponent:g}, mass {mass * 1e3:.4g} g, "
+                f"{law.stiffness:.4g} {unit}, mass {mass * 1e3:.4g} g, "
                 f"stability limit {dt_limit:.4g} s: lower needs more damping than the step "
                 "allows); raise it, or lower the stiffness"
             )
