@@ -292,9 +292,11 @@ impl Model {
     /// 2 m / dt of a damper alone at the default step (safety 0.8; a quarter
     /// at 0.5; with the link's springs see `DEFAULT_SAFETY`). A contact that
     /// closed slowly and is then pressed hard (chi = alpha / v_impact grows
-    /// without bound as v_impact -> 0) is held there; an impact itself stays
-    /// below it while alpha(r) sqrt(k / m) dt_limit < 1 (0.37 sqrt(k / m) dt_limit
-    /// at r = 0.8), so its restitution is kept. A contact closed at rest (the
+    /// without bound as v_impact -> 0) is held there; an impact of a mass m
+    /// peaks at alpha(r) sqrt(2 X_max k m), X_max = (alpha - ln(1 + alpha)) /
+    /// alpha^2 (linear law), and keeps its restitution while that stays below
+    /// the cap (`camchain.drive.restitution`; the drive compile refuses a
+    /// restitution below it). A contact closed at rest (the
     /// plunger on its pad from the static pre-load) is damped at the cap all
     /// run, so there the cap is physics: a tenth of it moves tw550's 6000 rpm
     /// span RMS by +1.4..2.0 % and its peaks by +2..5 %. Set by `Simulation::new`
