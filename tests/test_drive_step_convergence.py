@@ -35,7 +35,9 @@ import math
 
 import pytest
 
-from camchain.drive import compile_engine_drive, simulate
+from camchain.config.drive import load_drive
+from camchain.drive import compile_drive, compile_engine_drive, simulate
+from camchain.drive.cases import tw550_drive_data
 from camchain.drive.headline import span_figures, tensioner_figures
 from camchain.drive.statistics import equivalence
 from camchain.engine import compile_engine, parse_config, read_config_text
@@ -58,7 +60,7 @@ REVS = 8
 SLOW_RPM, SLOW_RUNS, SLOW_REVS = 1000.0, 6, 3
 
 
-def _ensemble(model, safety: float, rpm=RPM, runs=RUNS, revs=REVS):
+def _ensemble(model, safety: float | None, rpm=RPM, runs=RUNS, revs=REVS, dt=None):
     """Per run: the span figures and, under "plunger", the tensioner figures."""
     out = []
     for k in range(runs):
@@ -67,6 +69,7 @@ def _ensemble(model, safety: float, rpm=RPM, runs=RUNS, revs=REVS):
             rpm=rpm * (1 + 1e-4 * k),
             crank_revs=revs,
             settle_time=2 * 60 / rpm,
+            dt=dt,
             safety=safety,
             progress=False,
         )
@@ -126,6 +129,34 @@ def test_default_step_gives_the_plunger_figures_of_half_the_step_at_1000_rpm(slo
         k: e for k, e in _verdicts(_values(coarse), _values(fine)).items() if k[0] == "plunger"
     }
     assert len(verdicts) == 4
+    failed = {key: str(e) for (_, key), e in verdicts.items() if not e.holds}
+    assert not failed, failed
+
+
+@pytest.fixture(scope="module")
+def soft_bushing_ensembles():
+    """tw550's drive on bushings of 1e7 N/m (a fifth of its own): the stability
+    limit grows while the contacts' period does not, so the rule's step is
+    the contact resolution there (review3 F1: at 0.8 of the limit, 2.5 us, 3 %
+    of the samples lost the pad against none at half of it)."""
+    data = tw550_drive_data()
+    data["chain"]["bushing"]["stiffness"] = "1e7 N/m"
+    model = compile_drive(load_drive(data, "tw550 drive on soft bushings"))
+    slow = {"rpm": RPM, "runs": 6, "revs": 4}
+    coarse = _ensemble(model, None, **slow)
+    return coarse, _ensemble(model, None, dt=coarse[1] / 2, **slow)
+
+
+def test_the_rule_step_keeps_the_plunger_on_its_pad_on_soft_bushings(soft_bushing_ensembles):
+    # The pad's figures only: this drive's tight-span peak at the resolution
+    # step (2.0 us) is still 2.2 % (CI 1.8..2.7 %) below half of it (12 x 4
+    # turns), past the 2 % tw550 meets at the same step; the travel p-p
+    # needs more runs than this test spends. Both are open (lead's note).
+    (coarse, dt), (fine, dt_fine) = soft_bushing_ensembles
+    assert dt_fine == pytest.approx(dt / 2)
+    pad = ("contact_fraction", "samples_in_full_contact", "force_mean_N")
+    verdicts = {k: e for k, e in _verdicts(_values(coarse), _values(fine)).items() if k[1] in pad}
+    assert len(verdicts) == 3
     failed = {key: str(e) for (_, key), e in verdicts.items() if not e.holds}
     assert not failed, failed
 

@@ -23,7 +23,10 @@
 //! at the half-step velocity is stable for
 //!     dt < (2 / omega) (sqrt(1 + zeta^2) - zeta),  omega^2 = k/m, zeta = c / (2 m omega)
 //! (2/omega undamped; 2 m / c for a damper alone), so
-//!     dt = safety * min over elements,  safety = DEFAULT_SAFETY unless given.
+//!     dt = safety * min over elements,  safety = DEFAULT_SAFETY unless given,
+//! and never above dt_resolve = 1 / omega_c, omega_c^2 = 2 k_c / m_pin: the
+//! link pin on its two contacts alone, resolved in 2 pi steps per period
+//! whatever the bushing (`Simulation::new` says why).
 //! Guides are left out of the bound: their contacts share the load of many
 //! links, which move with them. The guide contact law counts only in a drive
 //! with guides.
@@ -60,6 +63,10 @@ use crate::state;
 /// 7.9 % (a run's extreme). Earlier (friction sticking, safety 0.5 default)
 /// 1.0 kept the span figures within 0.4 % / 0.75 % of 0.25: the span figures
 /// do not see the chatter, the plunger does. Runs stay stable to 1.2x.
+/// The damping room above does not tell every drive (review3 F2: bushings of
+/// 5e6 N/m at 0.8 have 246 N s/m and lose the pad, tw550 at 0.9 has 166 and
+/// holds it); the contact's own period does, so whatever the safety the
+/// rule's step stays below `StepRule::dt_resolve` (`Simulation::new`).
 pub const DEFAULT_SAFETY: f64 = 0.8;
 
 /// The step the solver uses and why.
@@ -71,6 +78,10 @@ pub struct StepRule {
     pub dt_limit: f64,
     /// Which element sets omega_max.
     pub limiting: String,
+    /// Longest step that resolves a link pin on its two contacts alone,
+    /// 1 / omega_c with omega_c^2 = 2 k_contact / m_pin [s] (infinite without
+    /// contacts): the rule's step never exceeds it (`Simulation::new`).
+    pub dt_resolve: f64,
 }
 
 /// Stability limit of velocity Verlet for an oscillator (k, c, m), and its
@@ -129,6 +140,7 @@ pub fn step_rule(m: &Model) -> StepRule {
         omega_max,
         dt_limit,
         limiting,
+        dt_resolve: 1.0 / (2.0 * kc / mp).sqrt(),
     }
 }
 

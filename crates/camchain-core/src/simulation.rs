@@ -20,7 +20,15 @@ pub struct Simulation {
 
 impl Simulation {
     /// `dt`: a user step (overrides the rule); otherwise `safety` (default
-    /// DEFAULT_SAFETY) times the stability limit of the step rule.
+    /// DEFAULT_SAFETY) times the stability limit of the step rule, but no
+    /// longer than the rule's contact resolution `dt_resolve`: where the
+    /// bushings are soft against the contacts the stability limit allows
+    /// fewer than 2 pi steps per contact period, and the tensioner's pad
+    /// contact then chatters at the mesh rate (review3 F1: tw550 with 1e7 or
+    /// 5e6 N/m bushings at 0.8, 2-3 % of the samples off the pad against none
+    /// at half the step; with stiffer contacts the same; omega_c dt / 2 <=
+    /// 0.48 held in every case, 0.52 lost at most 0.4 %). tw550's own step
+    /// (2.03 us at 0.8) is below it (2.12 us).
     pub fn new(mut model: Model, dt: Option<f64>, safety: Option<f64>) -> Simulation {
         let rule = step_rule(&model);
         model.cap_contact_damping(rule.dt_limit);
@@ -32,6 +40,15 @@ impl Simulation {
                     "user step {dt:.4e} s ({:.2} of the stability limit {:.4e} s)",
                     dt / rule.dt_limit,
                     rule.dt_limit
+                ),
+            ),
+            None if rule.dt_resolve < safety * rule.dt_limit => (
+                rule.dt_resolve,
+                format!(
+                    "contact resolution 1/omega_c = {:.4e} s (omega_c^2 = 2 k_contact / m_pin: \
+                     2 pi steps per period of a link pin on its contacts), below {safety} x \
+                     stability limit {:.4e} s (omega_max = {:.4e} rad/s from {})",
+                    rule.dt_resolve, rule.dt_limit, rule.omega_max, rule.limiting
                 ),
             ),
             None => (
@@ -131,5 +148,55 @@ impl Simulation {
             e += crate::forces::tensioner::plunger_energy(&ten.law, d.pl_x()[t]);
         }
         e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One roller link with bushing stiffness `kb` [N/m] (undamped) and tooth
+    /// contacts of 1e8 N/m.
+    fn one_link(kb: f64) -> Model {
+        let law = serde_json::json!({"normal": {"kind": "hunt_crossley", "stiffness": 1e8,
+            "exponent": 1.0, "restitution": 0.8}});
+        let spec = serde_json::json!({
+            "chain": {"n_links": 1, "pitch": 6.35e-3, "link_mass": 2.2e-3,
+                "link_inertia": 1.5e-8, "closed": false,
+                "shape": {"kind": "roller", "roller_radius": 2e-3, "back_offset": 2e-3,
+                          "back_half_length": 3e-3},
+                "bushing": {"stiffness": kb, "clearance": 2e-5, "damping": 0.0}},
+            "travel_sense": 1.0,
+            "guides": [],
+            "tooth_contact": law,
+            "guide_contact": law,
+            "plunger_contact": law,
+            "initial": {"link_x": [0.0], "link_y": [0.0], "link_angle": [0.0],
+                        "sprocket_angle": [], "guide_angle": []},
+        });
+        Model::from_json(&spec.to_string()).unwrap()
+    }
+
+    #[test]
+    fn the_rule_step_resolves_a_pin_on_its_contacts_whatever_the_bushing() {
+        let safety = 0.8;
+        // Stiff bushings: the stability limit is the tighter.
+        let stiff = Simulation::new(one_link(5e8), None, Some(safety));
+        assert_eq!(stiff.dt, safety * stiff.rule.dt_limit);
+        assert!(stiff.dt < stiff.rule.dt_resolve);
+        // Soft bushings: safety x limit would leave fewer than 2 pi steps per
+        // period of the pin on its two contacts, sqrt(2 k_c / m_pin).
+        let soft = Simulation::new(one_link(5e6), None, Some(safety));
+        let omega_c = (2.0 * 1e8 / soft.model.link_pin_mass()).sqrt();
+        assert!(safety * soft.rule.dt_limit > 1.0 / omega_c);
+        assert!((soft.dt * omega_c - 1.0).abs() < 1e-12);
+        assert!(
+            soft.dt_reason.starts_with("contact resolution"),
+            "{}",
+            soft.dt_reason
+        );
+        // A user step is the user's.
+        let user = Simulation::new(one_link(5e6), Some(3e-6), None);
+        assert_eq!(user.dt, 3e-6);
     }
 }

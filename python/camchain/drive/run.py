@@ -129,7 +129,9 @@ def simulate(
     Step: `dt` if given, else `safety` (default ``run.step_safety`` = 0.8)
     times the stability limit 2 / omega_max of velocity Verlet, with
     omega_max^2 = (4 k_bushing + 2 k_contact) / m_pin from the stiffest
-    elements (m_pin: link mass seen at a pin, 1/m_pin = 1/m + (p/2)^2 / I);
+    elements (m_pin: link mass seen at a pin, 1/m_pin = 1/m + (p/2)^2 / I),
+    but never above 1 / omega_c, omega_c^2 = 2 k_contact / m_pin (a pin on its
+    contacts resolved in 2 pi steps, whatever the bushing);
     ``attrs["dt_rule"]`` says which. Forces in the Dataset are means over each
     sample interval, states are sampled at its end."""
     run = model.config.run
