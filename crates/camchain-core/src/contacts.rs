@@ -9,7 +9,7 @@ use crate::contact_memory::{guide_feature, key, tooth_feature};
 use crate::data::{Against, Data, Extremes, LinkContact, WHERE_GUIDE, WHERE_TOOTH};
 use crate::forces::contact::MIN_IMPACT_SPEED;
 use crate::geometry::link::LinkShape;
-use crate::geometry::pair::{circle_edge, circle_in_arc, edge_edge, point_convex_arc, Edge};
+use crate::geometry::pair::{circle_edge, circle_in_arc, edge_on_convex, point_convex_arc, Edge};
 use crate::geometry::shoe::place;
 use crate::geometry::tooth::{edge_to_world, ToothShape};
 use crate::geometry::vec2::{add, cross, dot, fast_atan2, scale, spin, sub};
@@ -140,7 +140,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
             let ew = [-sense * eu[1], sense * eu[0]];
             match (&sp.tooth, &m.shape) {
                 (
-                    ToothShape::Silent { behind, ahead },
+                    ToothShape::Silent { behind, ahead, tip },
                     LinkShape::Silent {
                         flank_t_min,
                         flank_t_max,
@@ -149,6 +149,11 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                         ..
                     },
                 ) => {
+                    let land = edge_to_world(tip, centre, eu, ew);
+                    let flanks = [
+                        edge_to_world(behind, centre, eu, ew),
+                        edge_to_world(ahead, centre, eu, ew),
+                    ];
                     let has_behind = m.closed || j > 0;
                     let has_ahead = j < n;
                     let links = [if j == 0 { n - 1 } else { j - 1 }, j];
@@ -158,7 +163,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                         }
                         let ex = [cs[i], sn[i]];
                         let en = [-sense * sn[i], sense * cs[i]];
-                        let (link, tooth) = if side == 0 {
+                        let (link, facing) = if side == 0 {
                             (
                                 link_edge(
                                     front[i],
@@ -169,7 +174,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                     *flank_t_min,
                                     *flank_t_max,
                                 ),
-                                edge_to_world(behind, centre, eu, ew),
+                                0,
                             )
                         } else {
                             (
@@ -182,10 +187,18 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                     *flank_t_min,
                                     *flank_t_max,
                                 ),
-                                edge_to_world(ahead, centre, eu, ew),
+                                1,
                             )
                         };
-                        let nc = edge_edge(&link, &tooth, max_depth, &mut pair);
+                        let others = [&land, &flanks[1 - facing]];
+                        let nc = edge_on_convex(
+                            &link,
+                            &flanks[facing],
+                            others,
+                            max_depth,
+                            true,
+                            &mut pair,
+                        );
                         for c in &pair[..nc] {
                             let entry = LinkContact {
                                 link: i,

@@ -13,6 +13,7 @@ use crate::forces::tensioner::TensionerLawSpec;
 use crate::geometry::link::{LinkGeometry, LinkShape};
 use crate::geometry::shoe::Shoe;
 use crate::geometry::tooth::{outline_edges, ToothShape};
+use crate::geometry::vec2::dot;
 use crate::spec::{
     GuideSpec, InitialSpec, ModelSpec, SliderSpec, SprocketMotionSpec, SprocketSpec,
 };
@@ -196,7 +197,7 @@ impl Model {
             .sprockets
             .iter()
             .enumerate()
-            .map(|(i, s)| compile_sprocket(i, s, c.pitch, &link.shape))
+            .map(|(i, s)| compile_sprocket(i, s, c.pitch, c.bushing.clearance, &link.shape))
             .collect::<Result<Vec<_>, _>>()?;
         let guides = spec
             .guides
@@ -347,6 +348,7 @@ fn compile_sprocket(
     i: usize,
     s: &SprocketSpec,
     pitch: f64,
+    clearance: f64,
     shape: &LinkShape,
 ) -> Result<Sprocket, ModelError> {
     if s.teeth < 6 {
@@ -421,7 +423,19 @@ fn compile_sprocket(
     let tooth_cos = (0..s.teeth).map(|k| (k as f64 * step).cos()).collect();
     let tooth_sin = (0..s.teeth).map(|k| (k as f64 * step).sin()).collect();
     let r_min = (pitch_radius - 2.0 * s.root_depth).max(0.0);
-    let r_max = pitch_radius + 0.5 * pitch;
+    // A silent link's flanks reach flank_t_max from the pin (the flank behind
+    // it from the next pin, off by at most the clearance and the stretch a
+    // run allows): a pin riding that high over a tooth tip corner can touch it.
+    let reach = match (&tooth, shape) {
+        (ToothShape::Silent { tip, .. }, LinkShape::Silent { flank_t_max, .. }) => {
+            dot(tip.origin, tip.origin).sqrt()
+                + flank_t_max
+                + clearance.max(0.0)
+                + DIVERGED_STRETCH_PER_PITCH * pitch
+        }
+        _ => 0.0,
+    };
+    let r_max = (pitch_radius + 0.5 * pitch).max(reach);
     let slider = match &s.slider {
         Some(sl) => {
             let name = format!("sprockets[{i}].slider");

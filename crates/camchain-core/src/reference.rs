@@ -12,7 +12,7 @@ use crate::data::{Extremes, Pins};
 use crate::evaluate::{guide_and_sprocket_motion, tensioners};
 use crate::forces::bushing;
 use crate::geometry::link::LinkShape;
-use crate::geometry::pair::{circle_edge, circle_in_arc, point_convex_arc, Edge};
+use crate::geometry::pair::{circle_edge, circle_in_arc, edge_on_convex, point_convex_arc, Edge};
 use crate::geometry::shoe::place;
 use crate::geometry::tooth::{edge_to_world, ToothShape};
 use crate::geometry::vec2::{add, dot, fast_atan2, scale, sub};
@@ -304,7 +304,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
             let ew = [-sense * eu[1], sense * eu[0]];
             match (&sp.tooth, &m.shape) {
                 (
-                    ToothShape::Silent { behind, ahead },
+                    ToothShape::Silent { behind, ahead, tip },
                     LinkShape::Silent {
                         flank_t_min,
                         flank_t_max,
@@ -313,6 +313,11 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                         ..
                     },
                 ) => {
+                    let land = edge_to_world(tip, centre, eu, ew);
+                    let flanks = [
+                        edge_to_world(behind, centre, eu, ew),
+                        edge_to_world(ahead, centre, eu, ew),
+                    ];
                     let has_behind = m.closed || j > 0;
                     let has_ahead = j < n;
                     let links = [(j + n - 1) % n, j];
@@ -322,7 +327,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                         }
                         let ex = [d.cs[i], d.sn[i]];
                         let en = [-sense * d.sn[i], sense * d.cs[i]];
-                        let (link, tooth) = if side == 0 {
+                        let (link, facing) = if side == 0 {
                             (
                                 link_edge(
                                     d.pins.front[i],
@@ -333,7 +338,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                     *flank_t_min,
                                     *flank_t_max,
                                 ),
-                                edge_to_world(behind, centre, eu, ew),
+                                0,
                             )
                         } else {
                             (
@@ -346,10 +351,18 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                     *flank_t_min,
                                     *flank_t_max,
                                 ),
-                                edge_to_world(ahead, centre, eu, ew),
+                                1,
                             )
                         };
-                        let nc = edge_edge_every_end(&link, &tooth, max_depth, &mut pair);
+                        let others = [&land, &flanks[1 - facing]];
+                        let nc = edge_on_convex(
+                            &link,
+                            &flanks[facing],
+                            others,
+                            max_depth,
+                            false,
+                            &mut pair,
+                        );
                         for c in &pair[..nc] {
                             let entry = LinkContact {
                                 link: i,
@@ -508,41 +521,6 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
     }
 }
 
-/// `pair::edge_edge` as in main at 08:01: all four ends tested.
-/// Edge of a link against an edge of another body: the end points of each
-/// segment tested against the other. Two nearly parallel overlapping segments
-/// give the two ends of their overlap, a discrete line load. Returns the
-/// number of contacts written to `out` (at most 4).
-#[inline]
-fn edge_edge_every_end(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
-    let mut n = 0;
-    for (vertex, t) in [(0, link.t0), (1, link.t1)] {
-        let p = link.at(t);
-        if let Some(depth) = body.depth_of(p, max_depth) {
-            out[n] = Contact {
-                point: p,
-                normal: body.normal,
-                depth,
-                vertex,
-            };
-            n += 1;
-        }
-    }
-    for (vertex, t) in [(2, body.t0), (3, body.t1)] {
-        let p = body.at(t);
-        if let Some(depth) = link.depth_of(p, max_depth) {
-            out[n] = Contact {
-                point: p,
-                normal: scale(link.normal, -1.0),
-                depth,
-                vertex,
-            };
-            n += 1;
-        }
-    }
-    n
-}
-
 /// Tooth detection as in main at 08:01, every end of a flank pair tested.
 pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
     let n = m.n_links;
@@ -583,7 +561,7 @@ pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
             let ew = [-sense * eu[1], sense * eu[0]];
             match (&sp.tooth, &m.shape) {
                 (
-                    ToothShape::Silent { behind, ahead },
+                    ToothShape::Silent { behind, ahead, tip },
                     LinkShape::Silent {
                         flank_t_min,
                         flank_t_max,
@@ -592,6 +570,11 @@ pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
                         ..
                     },
                 ) => {
+                    let land = edge_to_world(tip, centre, eu, ew);
+                    let flanks = [
+                        edge_to_world(behind, centre, eu, ew),
+                        edge_to_world(ahead, centre, eu, ew),
+                    ];
                     let has_behind = m.closed || j > 0;
                     let has_ahead = j < n;
                     let links = [if j == 0 { n - 1 } else { j - 1 }, j];
@@ -601,7 +584,7 @@ pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
                         }
                         let ex = [cs[i], sn[i]];
                         let en = [-sense * sn[i], sense * cs[i]];
-                        let (link, tooth) = if side == 0 {
+                        let (link, facing) = if side == 0 {
                             (
                                 link_edge(
                                     front[i],
@@ -612,7 +595,7 @@ pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
                                     *flank_t_min,
                                     *flank_t_max,
                                 ),
-                                edge_to_world(behind, centre, eu, ew),
+                                0,
                             )
                         } else {
                             (
@@ -625,10 +608,18 @@ pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
                                     *flank_t_min,
                                     *flank_t_max,
                                 ),
-                                edge_to_world(ahead, centre, eu, ew),
+                                1,
                             )
                         };
-                        let nc = edge_edge_every_end(&link, &tooth, max_depth, &mut pair);
+                        let others = [&land, &flanks[1 - facing]];
+                        let nc = edge_on_convex(
+                            &link,
+                            &flanks[facing],
+                            others,
+                            max_depth,
+                            false,
+                            &mut pair,
+                        );
                         for c in &pair[..nc] {
                             let entry = LinkContact {
                                 link: i,

@@ -19,7 +19,8 @@ pub struct Contact {
     pub normal: [f64; 2],
     /// Penetration depth [m], > 0.
     pub depth: f64,
-    /// Which corner made it, where a pair has several (`pair::edge_edge`: 0, 1
-    /// the link edge's ends, 2, 3 the other edge's), else 0.
+    /// Which corner made it, where a pair has several (`pair::edge_on_convex`:
+    /// 0, 1 the link edge's ends on the facing edge, 2, 3 the facing edge's
+    /// ends, 4 to 7 the link ends on the other lines), else 0.
     pub vertex: u8,
 }

@@ -43,44 +43,69 @@ impl Edge {
 }
 
 /// Height a link edge's two ends must both keep above another body's surface
-/// line [m] for `edge_edge` to skip that body's ends: far above the rounding
-/// of coordinates (1e-17 m at 0.1 m), far below any contact depth.
+/// line [m] for `edge_on_convex` to skip that body's ends: far above the
+/// rounding of coordinates (1e-17 m at 0.1 m), far below any contact depth.
 pub const CLEAR: f64 = 1e-12;
 
-/// Edge of a link against an edge of another body: the end points of each
-/// segment tested against the other. Two nearly parallel overlapping segments
-/// give the two ends of their overlap, a discrete line load. Returns the
-/// number of contacts written to `out` (at most 4).
-///
-/// Both ends of the link edge clear above the body's surface line (by
-/// `CLEAR`), with the link's outward normal not along the body's: then the
-/// whole link edge is clear, its material lies further out still, and no end
-/// of the body's edge (on that line) can lie in it, so they are not tested.
-/// (Each edge's `dir` is a unit vector across its `normal`.)
+/// Edge of a link against a convex body bounded by `facing` (the edge it
+/// meets, its ends tested against the link edge) and the lines of `others`
+/// (for a silent tooth: its top land and far flank). A link end is in contact when it lies inside every line and not past the facing
+/// edge's `t1` (the root); its depth and normal are those of the nearest
+/// line, so a corner that rides over the tooth tip meets the land from zero
+/// depth instead of sinking unseen past the tip corner until the flank finds
+/// it deep. Vertices: 0, 1 the link ends on `facing`, 4 + 2 k + (0, 1) on
+/// `others[k]`, 2, 3 the facing edge's ends. Two nearly parallel overlapping
+/// edges give the two ends of their overlap, a discrete line load.
+/// `skip_clear`: when both link ends clear the facing line (by `CLEAR`) and
+/// the link's outward normal does not point along the facing one, the whole
+/// link edge is clear and its material lies further out still, so the facing
+/// edge's ends cannot lie in it and are not tested (the reference kernel
+/// tests them always). Returns the number of contacts (at most 4).
 #[inline]
-pub fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
+pub fn edge_on_convex(
+    link: &Edge,
+    facing: &Edge,
+    others: [&Edge; 2],
+    max_depth: f64,
+    skip_clear: bool,
+    out: &mut [Contact; 4],
+) -> usize {
     let mut n = 0;
     let mut clear = true;
-    for (vertex, t) in [(0, link.t0), (1, link.t1)] {
+    'ends: for (vertex, t) in [(0u8, link.t0), (1, link.t1)] {
         let p = link.at(t);
-        let r = sub(p, body.origin);
-        let depth = -dot(r, body.normal);
+        let r = sub(p, facing.origin);
+        let depth = -dot(r, facing.normal);
         clear &= depth < -CLEAR;
-        if let Some(depth) = body.depth_over(r, depth, max_depth) {
+        if depth <= 0.0 || dot(r, facing.dir) > facing.t1 {
+            continue;
+        }
+        let mut nearest = (depth, facing.normal, vertex);
+        for (k, e) in others.iter().enumerate() {
+            let d = -dot(sub(p, e.origin), e.normal);
+            if d <= 0.0 {
+                continue 'ends;
+            }
+            if d < nearest.0 {
+                nearest = (d, e.normal, 4 + 2 * k as u8 + vertex);
+            }
+        }
+        let (depth, normal, vertex) = nearest;
+        if depth <= max_depth {
             out[n] = Contact {
                 point: p,
-                normal: body.normal,
+                normal,
                 depth,
                 vertex,
             };
             n += 1;
         }
     }
-    if clear && dot(link.normal, body.normal) <= 0.0 {
+    if skip_clear && clear && dot(link.normal, facing.normal) <= 0.0 {
         return n;
     }
-    for (vertex, t) in [(2, body.t0), (3, body.t1)] {
-        let p = body.at(t);
+    for (vertex, t) in [(2, facing.t0), (3, facing.t1)] {
+        let p = facing.at(t);
         if let Some(depth) = link.depth_of(p, max_depth) {
             out[n] = Contact {
                 point: p,
@@ -179,6 +204,19 @@ pub fn point_convex_arc(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A link edge against the segment `body` alone: its end caps bound it.
+    fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
+        let cap = |t: f64, s: f64| Edge {
+            origin: body.at(t),
+            dir: body.normal,
+            normal: scale(body.dir, s),
+            t0: 0.0,
+            t1: 0.0,
+        };
+        let (c0, c1) = (cap(body.t0, -1.0), cap(body.t1, 1.0));
+        edge_on_convex(link, body, [&c0, &c1], max_depth, true, out)
+    }
 
     fn flat(y: f64) -> Edge {
         // Body material below y, surface normal +y.

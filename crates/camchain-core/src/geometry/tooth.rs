@@ -26,6 +26,10 @@ pub enum ToothShape {
         behind: Edge,
         /// Flank facing the link ahead of the pin (w > 0 side).
         ahead: Edge,
+        /// Top land between the flanks' tip corners (normal +u): a link
+        /// corner riding over the tooth tip meets it, rather than sinking
+        /// unseen past the tip corner until a flank finds it deep.
+        tip: Edge,
     },
     Roller {
         seat_centre: [f64; 2],
@@ -138,9 +142,18 @@ impl ToothShape {
                     t0: tip_depth / cb,
                     t1: root_depth / cb,
                 };
+                let corner = behind.at(behind.t0);
+                let tip = Edge {
+                    origin: corner,
+                    dir: [0.0, 1.0],
+                    normal: [1.0, 0.0],
+                    t0: 0.0,
+                    t1: -2.0 * corner[1],
+                };
                 Ok(ToothShape::Silent {
                     ahead: mirror(&behind),
                     behind,
+                    tip,
                 })
             }
             LinkShape::Roller { roller_radius } => {
@@ -173,8 +186,8 @@ impl ToothShape {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::pair::edge_edge;
-    use crate::geometry::vec2::{dot, rotate};
+    use crate::geometry::pair::edge_on_convex;
+    use crate::geometry::vec2::{dot, rotate, sub};
     use crate::geometry::Contact;
 
     fn silent_link() -> LinkShape {
@@ -222,8 +235,11 @@ mod tests {
             let p = 6.35e-3;
             let r = p / (2.0 * (PI / z as f64).sin());
             let tooth = ToothShape::new(&shape, r, z, 0.5e-3, 3.0e-3, 0.0).unwrap();
-            let ToothShape::Silent { behind, .. } = tooth else {
+            let ToothShape::Silent { behind, ahead, tip } = tooth else {
                 unreachable!()
+            };
+            let edge_edge = |link: &Edge, behind: &Edge, md: f64, out: &mut [Contact; 4]| {
+                edge_on_convex(link, behind, [&tip, &ahead], md, true, out)
             };
             let link = seated_front_flank(&shape, z, p);
             // Same line, opposite normals: touching, no penetration.
@@ -245,13 +261,72 @@ mod tests {
     }
 
     #[test]
+    fn regression_a_link_corner_over_the_tooth_tip_is_found_from_zero_depth() {
+        // Bug: a link end was tested against the facing flank alone, within
+        // its range. A corner riding over the tooth tip (a chain climbing the
+        // teeth) sank past the tip corner unseen, under the top land, until
+        // the flank found it 0.37 mm deep: 36 kN in one step, and a 1056-link
+        // drive stopped as "passing through". Now its depth is that of the
+        // nearest of the tooth's lines, continuous along any path.
+        let shape = silent_link();
+        let (z, p) = (18, 6.35e-3);
+        let r = p / (2.0 * (PI / z as f64).sin());
+        let tooth = ToothShape::new(&shape, r, z, 0.6e-3, 3.0e-3, 20e-6).unwrap();
+        let ToothShape::Silent { behind, ahead, tip } = tooth else {
+            unreachable!()
+        };
+        let (u, w) = (tip.origin[0], -tip.origin[1]);
+        // Down onto the land's middle, then across it past both tip corners.
+        let path = [
+            [u + 50e-6, 0.0],
+            [u - 60e-6, 0.0],
+            [u - 60e-6, w + 0.1e-3],
+            [u - 60e-6, -w - 0.1e-3],
+        ];
+        let mut out = [Contact::default(); 4];
+        let mut last: Option<([f64; 2], f64)> = None;
+        let mut deepest: f64 = 0.0;
+        for leg in path.windows(2) {
+            for k in 0..=400 {
+                let q = add(leg[0], scale(sub(leg[1], leg[0]), k as f64 / 400.0));
+                // A link flank ending at q, its other end far outside the tooth.
+                let link = Edge {
+                    origin: q,
+                    dir: [1.0, 0.0],
+                    normal: [0.0, 1.0],
+                    t0: 1e-3,
+                    t1: 0.0,
+                };
+                let n = edge_on_convex(&link, &behind, [&tip, &ahead], 1e-3, true, &mut out);
+                let depth = out[..n]
+                    .iter()
+                    .filter(|c| c.vertex != 2 && c.vertex != 3)
+                    .map(|c| c.depth)
+                    .fold(0.0, f64::max);
+                if let Some((q0, d0)) = last {
+                    let moved = dot(sub(q, q0), sub(q, q0)).sqrt();
+                    assert!((depth - d0).abs() <= moved * (1.0 + 1e-9) + 1e-15, "{q:?}");
+                }
+                last = Some((q, depth));
+                deepest = deepest.max(depth);
+            }
+        }
+        // 60 um under the land's middle, 0 outside.
+        assert!((deepest - 60e-6).abs() < 1e-9, "{deepest}");
+        assert_eq!(last.unwrap().1, 0.0);
+    }
+
+    #[test]
     fn backlash_opens_a_gap() {
         let shape = silent_link();
         let p = 6.35e-3;
         let r = p / (2.0 * (PI / 24.0).sin());
         let tooth = ToothShape::new(&shape, r, 24, 0.5e-3, 3.0e-3, 20e-6).unwrap();
-        let ToothShape::Silent { behind, .. } = tooth else {
+        let ToothShape::Silent { behind, ahead, tip } = tooth else {
             unreachable!()
+        };
+        let edge_edge = |link: &Edge, behind: &Edge, md: f64, out: &mut [Contact; 4]| {
+            edge_on_convex(link, behind, [&tip, &ahead], md, true, out)
         };
         let link = seated_front_flank(&shape, 24, p);
         let mut sunk = link;
