@@ -45,6 +45,26 @@ def test_regression_sample_interval_is_the_one_asked_for():
     assert ds.attrs["sample_every_steps"] * ds.attrs["dt"] == pytest.approx(50e-6, rel=1e-12)
 
 
+def test_regression_the_run_names_the_rule_that_set_its_step():
+    # Bug: the step fitted to the sample interval was made as a user step, so
+    # attrs["dt_rule"] (the summary, the sweep's table) said "user step" of
+    # every run that took the rule, and never which bound of the rule it was.
+    for stiffness, rule in (
+        ("5e7 N/m", "0.8 x stability limit"),
+        ("1e7 N/m", "contact resolution"),
+    ):
+        data = tw550_drive_data()
+        data["chain"]["bushing"]["stiffness"] = stiffness
+        model = compile_drive(load_drive(data), at_rest=False)
+        ds = simulate(model, rpm=6000, t_end=0.2e-3, settle_time=0.0, progress=False, relax=False)
+        assert ds.attrs["dt_rule"].startswith(rule), ds.attrs["dt_rule"]
+        assert "interval" in ds.attrs["dt_rule"], ds.attrs["dt_rule"]
+    given = simulate(
+        model, rpm=6000, t_end=0.2e-3, settle_time=0.0, dt=1e-6, progress=False, relax=False
+    )
+    assert given.attrs["dt_rule"].startswith("user step"), given.attrs["dt_rule"]
+
+
 def test_regression_preload_ends_below_the_slip_speed_so_the_rest_is_path_independent():
     # Bug: the pre-load stopped at 1 mm/s, the friction slip speed, where
     # regularised friction still carries most of its Coulomb value: the static

@@ -63,12 +63,14 @@ def rest_notes(model: DriveModel, plunger_x) -> list[str]:
 def whole_steps(sim: Simulation, interval: float, model: DriveModel, rpm, dt, safety):
     """A step that divides the sample interval: the rule's step shortened to
     interval / ceil(interval / dt), so samples are exactly `interval` apart. A
-    user step is kept and the interval becomes a whole number of it."""
+    user step is kept and the interval becomes a whole number of it. Returns
+    the simulation, the steps per sample and why the step is what it is."""
     if dt is not None or model.config.run.dt is not None:
-        return sim, max(1, round(interval / sim.dt))
+        return sim, max(1, round(interval / sim.dt)), sim.dt_reason
     every = max(1, math.ceil(interval / sim.dt * (1 - 1e-12)))
+    rule = sim.dt_reason
     sim, _ = build(model, rpm, interval / every, safety)
-    return sim, every
+    return sim, every, f"{rule}; shortened to {sim.dt:.4e} s, the sample interval / {every}"
 
 
 def static_preload(
@@ -148,7 +150,7 @@ def simulate(
             "(run.settle_time), after which the results are recorded"
         )
     interval = run.sample_interval if sample_interval is None else sample_interval
-    sim, every = whole_steps(sim, interval, model, rpm, dt, safety)
+    sim, every, dt_rule = whole_steps(sim, interval, model, rpm, dt, safety)
     if t_end - settle < every * sim.dt:
         # Nothing would be recorded, and every figure of the summary is of no samples.
         raise ConfigError(
@@ -195,7 +197,7 @@ def simulate(
     attrs = {
         "crank_speed_rpm": omega * 60 / (2 * math.pi),
         "dt": sim.dt,
-        "dt_rule": sim.dt_reason,
+        "dt_rule": dt_rule,
         "sample_every_steps": every,
         "sample_interval": every * sim.dt,
         "settle_time": settle,
