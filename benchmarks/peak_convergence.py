@@ -7,9 +7,11 @@ raised by k x 0.01 % (no systematic effect, a different chaotic history; a
 nudge of the step itself would be undone by fitting the step to the sample
 interval). For each step safety: per-span RMS tension and the converging peak
 figure (mean of per-revolution maxima) as ensemble mean and standard error;
-then, for every safety whose half is in the list (and against the finest
-one), the change with its 95 % confidence interval (paired by run: run k of
-every ensemble has the same crank speed) and the equivalence verdict against
+then, for every pair of safeties whose steps halve (and against the finest
+step; the pairs go by the step taken, as the rule's contact resolution caps
+a safety's step: on tw550 every safety above 0.834 runs at 2.0 us), the
+change with its 95 % confidence interval (paired by run: run k of every
+ensemble has the same crank speed) and the equivalence verdict against
 the tolerances of the replicate test (camchain.drive.statistics.equivalence;
 1 % RMS, 2 % peak). The single largest tension of a run is shown for
 contrast. The plunger's figures (time share on its pad, samples in full
@@ -78,7 +80,8 @@ def engine(tensioner: str, physics: str | None):
     return compile_engine(parse_config(text, "tw550"), None, "tw550")
 
 
-def ensemble(model, rpm, runs, revs, safety, interval) -> list[dict]:
+def ensemble(model, rpm, runs, revs, safety, interval) -> tuple[list[dict], float]:
+    """Per run the span and plunger figures; and the step of the runs [s]."""
     out = []
     for k in range(runs):
         start = time.process_time()
@@ -100,7 +103,7 @@ def ensemble(model, rpm, runs, revs, safety, interval) -> list[dict]:
             f"{time.process_time() - start:.1f} s CPU, status {ds.attrs['status']}",
             flush=True,
         )
-    return out
+    return out, ds.attrs["dt"]
 
 
 def main() -> None:
@@ -117,10 +120,11 @@ def main() -> None:
     model = compile_engine_drive(engine(args.tensioner, args.physics))
     default = model.config.run.step_safety
     safeties = [float(s) for s in args.safety.split(",")] if args.safety else [default, default / 2]
-    results = {
-        s: ensemble(model, args.rpm, args.runs, args.revs, s, args.sample_interval)
-        for s in safeties
-    }
+    results, steps = {}, {}
+    for s in safeties:
+        results[s], steps[s] = ensemble(
+            model, args.rpm, args.runs, args.revs, s, args.sample_interval
+        )
     if args.save:
         with open(args.save, "w") as f:
             json.dump({str(s): r for s, r in results.items()}, f)
@@ -132,6 +136,7 @@ def main() -> None:
     spans = [s for s in results[safeties[0]][0] if s != "plunger"]
     header = "".join(f"{'safety ' + format(s, 'g'):>20}" for s in safeties)
     print(f"{'span':<10}{'figure':<8}{header}")
+    print(f"{'step [us]':<18}" + "".join(f"{steps[s] * 1e6:>20.4g}" for s in safeties))
     for span in spans:
         for key, label in (("rms_N", "RMS"), ("peak_N", "peak")):
             est = [mean_and_se([r[span][key] for r in results[s]]) for s in safeties]
@@ -142,11 +147,18 @@ def main() -> None:
         est = [mean_and_se([r["plunger"][key] for r in results[s]]) for s in safeties]
         print(f"plunger {key:<24}" + "".join(f"{e.mean:10.4f} +-{e.se:7.4f}" for e in est))
     worst = 0.0
-    finest = min(safeties)
-    pairs = [(s, h) for s in safeties for h in safeties if abs(h - s / 2) < 1e-12]
-    pairs += [(s, finest) for s in safeties if s != finest and (s, finest) not in pairs]
+    finest = min(safeties, key=steps.get)
+    halving = [
+        (s, h) for s in safeties for h in safeties if abs(2 * steps[h] / steps[s] - 1) < 1e-9
+    ]
+    pairs = halving + [
+        (s, finest) for s in safeties if steps[s] != steps[finest] and (s, finest) not in halving
+    ]
     for s, half in pairs:
-        print(f"safety {s:g} -> {half:g}: change (b - a) / a, 95 % CI, equivalence")
+        print(
+            f"safety {s:g} -> {half:g} (step {steps[s] * 1e6:.4g} -> {steps[half] * 1e6:.4g} us): "
+            "change (b - a) / a, 95 % CI, equivalence"
+        )
         for span in spans:
             for key, label in (("rms_N", "RMS"), ("peak_N", "peak")):
                 a = [r[span][key] for r in results[s]]

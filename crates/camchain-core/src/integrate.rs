@@ -66,7 +66,10 @@ use crate::state;
 /// The damping room above does not tell every drive (review3 F2: bushings of
 /// 5e6 N/m at 0.8 have 246 N s/m and lose the pad, tw550 at 0.9 has 166 and
 /// holds it); the contact's own period does, so whatever the safety the
-/// rule's step stays below `StepRule::dt_resolve` (`Simulation::new`).
+/// rule's step stays below `StepRule::dt_resolve` (`Simulation::new`). The
+/// figures above at 0.9, 1.0 and 1.2 were that share of the limit, before the
+/// bound: tw550 now takes 2.12 us (0.83) for any safety above it, so only a
+/// given `dt` repeats them.
 pub const DEFAULT_SAFETY: f64 = 0.8;
 
 /// The step the solver uses and why.
