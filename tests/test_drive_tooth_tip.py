@@ -11,6 +11,15 @@ and a second such corner found 0.50 mm deep stopped the run (at safety 0.5 it
 was found 0.2 mm deep, the run went on with the spikes). Now a link end meets
 the whole tooth (flanks and top land) from zero depth; pins riding as high as
 a flank reaches over the tips are tested.
+
+Open (review4 G1): in the same window a tooth's tip corner enters link 518's
+plate through the open inner end of its front flank, reaching the flank's
+range already 0.58 mm deep (past the 0.5 mm max_depth), and the far tip
+corner is never tested: the tooth sits in the plate unseen, so the tension
+bound below holds partly because that contact is missing. At 6000 rpm the
+drive still stops at any step (3 of 3 runs at 0.8 and at 0.5). The fix is
+geometric (tip corners against the link flank, the flank closed at its
+inner end), not the step's.
 """
 
 import warnings
