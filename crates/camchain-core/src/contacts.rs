@@ -50,14 +50,14 @@ pub(crate) fn sprocket_centre(m: &Model, q: &[f64], v: &[f64], k: usize) -> ([f6
 }
 
 /// Where detection writes: the contact list and the divergence extremes.
-pub(crate) struct Sink<'a> {
+struct Sink<'a> {
     pub(crate) contacts: &'a mut Vec<LinkContact>,
     pub(crate) extremes: &'a mut Extremes,
 }
 
 impl Sink<'_> {
     #[inline(always)]
-    pub(crate) fn found(&mut self, law_depth: f64, kind: u8, body: usize, c: LinkContact) {
+    fn found(&mut self, law_depth: f64, kind: u8, body: usize, c: LinkContact) {
         self.extremes
             .note_depth(c.contact.depth, law_depth, kind, body, c.link);
         self.contacts.push(c);
@@ -70,7 +70,7 @@ impl Sink<'_> {
 /// far above the error of `fast_atan2`, so the choice is the one `fast_atan2`
 /// would make, without it.
 #[inline(always)]
-pub(crate) fn nearest_tooth(
+fn nearest_tooth(
     sp: &Sprocket,
     rel: [f64; 2],
     cphi: f64,
@@ -102,6 +102,13 @@ pub(crate) fn nearest_tooth(
 }
 
 pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
+    detect_tooth_contacts_testing::<true>(m, d);
+}
+
+/// Tooth detection; `SKIP_CLEAR_ENDS` as `edge_on_convex`'s `skip_clear`
+/// (the reference kernel tests every end, `reference::detection`).
+#[inline(always)]
+pub(crate) fn detect_tooth_contacts_testing<const SKIP_CLEAR_ENDS: bool>(m: &Model, d: &mut Data) {
     let n = m.n_links;
     let sense = m.sense;
     let max_depth = m.tooth_contact.max_depth;
@@ -196,7 +203,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                             &flanks[facing],
                             others,
                             max_depth,
-                            true,
+                            SKIP_CLEAR_ENDS,
                             &mut pair,
                         );
                         for c in &pair[..nc] {

@@ -103,17 +103,14 @@ fn with_bounds_free_kinematics(m: &Model, d: &mut Data) {
 
 /// The evaluation before issue 10: every stage as it was.
 pub fn evaluate(m: &Model, d: &mut Data) {
-    d.extremes.max_stretch = 0.0;
-    d.extremes.max_depth_share = 0.0;
-    d.extremes.max_depth = 0.0;
-    kinematics(m, d);
-    bushings(m, d);
-    d.contacts.clear();
-    detect_tooth_contacts(m, d);
-    detect_guide_contacts(m, d);
-    apply_contacts(m, d);
-    tensioners(m, d);
-    guide_and_sprocket_motion(m, d);
+    evaluate_stages(
+        m,
+        d,
+        kinematics,
+        bushings,
+        detect_tooth_contacts,
+        detect_guide_contacts,
+    );
 }
 
 /// Pin positions and velocities from the link states; force sums reset to gravity.
