@@ -202,3 +202,37 @@ def test_bad_workers_and_a_resume_into_another_sweep_are_refused(tmp_path, capsy
     assert status == 2
     assert "not a camchain sweep" in capsys.readouterr().err
     assert (other / "notes.txt").read_text() == "mine"
+
+
+def test_each_case_keeps_the_step_its_own_rule_took(tmp_path, capsys):
+    # A stiffer bushing shortens the step rule's step: the sweep's result
+    # and table give each case its own step and the bound that set it (they
+    # once gave case 0's for all).
+    import csv
+    import json
+
+    import numpy as np
+    import xarray as xr
+
+    out = tmp_path / "out"
+    engine = write_tiny_engine(tmp_path)
+    vary = "drive.chain.bushing.stiffness=5e7,4e8 N/m"
+    status = main(
+        ["sweep", str(engine), "--vary", vary, "--workers", "1", "--out", str(out), "--json"]
+    )
+    assert status == 0
+    json.loads(capsys.readouterr().out)
+    ds = xr.load_dataset(out / "result" / "sweep.nc")
+    steps = ds["time_step"].values.ravel()
+    assert ds["time_step"].attrs["units"] == "s"
+    for k in range(2):
+        case = xr.load_dataset(out / "cases" / f"case{k:04d}.nc")
+        assert steps[k] == case.attrs["dt"]
+        assert ds["time_step_rule"].values.ravel()[k] == case.attrs["dt_rule"]
+    # The rule's limit goes as 1/sqrt(4 k_b + 2 k_c) (fitted to the sample interval).
+    assert steps[1] < 0.8 * steps[0]
+    assert "dt" not in ds.attrs
+    with open(out / "result" / "table.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["time_step [s]"]) for r in rows] == list(steps)
+    assert all(r["time_step_rule"] for r in rows) and np.all(np.isfinite(steps))

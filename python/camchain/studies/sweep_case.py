@@ -187,6 +187,8 @@ def reduce_run(ds: xr.Dataset, model, static: xr.Dataset, max_order: float = MAX
         ),
     }
     data = {
+        # Per case: a swept stiffness, damping or mass moves the step rule's step.
+        "time_step": _var((), ds.attrs["dt"], "s", "integration step taken"),
         "tension_peak": _var(
             ("region",),
             [stats[f"tension_peak_{r}"] for r in names],

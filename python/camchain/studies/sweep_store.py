@@ -90,6 +90,8 @@ class SweepStore:
             "worker": outcome.worker,
             **(figures(outcome.result) if outcome.result is not None else {}),
         }
+        if outcome.result is not None:
+            row["time_step_rule"] = outcome.result.attrs["dt_rule"]
         write_atomic(self._row_path(case.index), json.dumps(row))
         self.write_table()
         return row
@@ -150,19 +152,22 @@ def combine(grid: Grid, rows: dict[int, dict], load_case) -> xr.Dataset:
     coords["rpm"] = xr.Variable(
         ("rpm",), np.asarray(grid.rpms, dtype=float), {"long_name": "crank speed", "units": "rpm"}
     )
-    status = np.array([rows.get(i, {}).get("status", "missing") for i in range(n)], dtype=object)
-    error = np.array([rows.get(i, {}).get("error", "") for i in range(n)], dtype=object)
+
+    def column(key: str, missing: str) -> xr.Variable:
+        text = np.array([rows.get(i, {}).get(key, missing) for i in range(n)], dtype=object)
+        return xr.Variable(dims, text.reshape(shape).astype(str))
+
     data = {
-        "status": xr.Variable(dims, status.reshape(shape).astype(str)),
-        "error": xr.Variable(dims, error.reshape(shape).astype(str)),
+        "status": column("status", "missing"),
+        "error": column("error", ""),
+        # Why each case took its step (`time_step`): the rule's bound or the user's.
+        "time_step_rule": column("time_step_rule", ""),
     }
-    attrs = {}
     if ok:
         parts = []
         for i in ok:
             ds = load_case(i)
             parts.append(ds.drop_vars([v for v in ds.variables if "time" in ds[v].dims]))
-        attrs = {k: v for k, v in parts[0].attrs.items() if k in ("dt", "dt_rule")}
         stacked = xr.concat(parts, dim="case", join="outer", combine_attrs="override")
         # The outer join sorts labels; keep them in the order the chain meets them.
         for dim in stacked.dims:
@@ -177,4 +182,4 @@ def combine(grid: Grid, rows: dict[int, dict], load_case) -> xr.Dataset:
         for name, coord in stacked.coords.items():
             if "case" not in coord.dims:
                 coords[name] = coord.variable
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return xr.Dataset(data, coords=coords)
