@@ -9,7 +9,9 @@ use crate::contact_memory::{guide_feature, key, tooth_feature};
 use crate::data::{Against, Data, Extremes, LinkContact, WHERE_GUIDE, WHERE_TOOTH};
 use crate::forces::contact::MIN_IMPACT_SPEED;
 use crate::geometry::link::LinkShape;
-use crate::geometry::pair::{circle_edge, circle_in_arc, edge_on_convex, point_convex_arc, Edge};
+use crate::geometry::pair::{
+    circle_edge, circle_in_arc, edge_on_convex, point_convex_arc, Convex, Edge,
+};
 use crate::geometry::shoe::place;
 use crate::geometry::tooth::{edge_to_world, ToothShape};
 use crate::geometry::vec2::{add, cross, dot, fast_atan2, scale, spin, sub};
@@ -132,7 +134,7 @@ pub(crate) fn detect_tooth_contacts_testing<const SKIP_CLEAR_ENDS: bool>(m: &Mod
         let (centre, _) = sprocket_centre(m, q, v, k);
         let (sphi, cphi) = q[m.layout.sprocket_angle.start + k].sin_cos();
         let last = &mut last_tooth[k * (n + 1)..k * (n + 1) + n_pins];
-        let mut pair = [Contact::default(); 4];
+        let mut pair = [Contact::default(); 5];
         // Pins: the rear pin of every link, plus the front pin of the last
         // link of an open strand.
         for (j, last) in last.iter_mut().enumerate() {
@@ -170,38 +172,40 @@ pub(crate) fn detect_tooth_contacts_testing<const SKIP_CLEAR_ENDS: bool>(m: &Mod
                         }
                         let ex = [cs[i], sn[i]];
                         let en = [-sense * sn[i], sense * cs[i]];
-                        let (link, facing) = if side == 0 {
-                            (
-                                link_edge(
-                                    front[i],
-                                    ex,
-                                    en,
-                                    *flank_dir,
-                                    *flank_normal,
-                                    *flank_t_min,
-                                    *flank_t_max,
-                                ),
-                                0,
-                            )
+                        let front_flank = link_edge(
+                            front[i],
+                            ex,
+                            en,
+                            *flank_dir,
+                            *flank_normal,
+                            *flank_t_min,
+                            *flank_t_max,
+                        );
+                        let rear_flank = link_edge(
+                            rear[i],
+                            ex,
+                            en,
+                            [-flank_dir[0], flank_dir[1]],
+                            [-flank_normal[0], flank_normal[1]],
+                            *flank_t_min,
+                            *flank_t_max,
+                        );
+                        // Side 0: link i's front flank on the tooth's behind flank.
+                        let (link, other, facing) = if side == 0 {
+                            (&front_flank, &rear_flank, 0)
                         } else {
-                            (
-                                link_edge(
-                                    rear[i],
-                                    ex,
-                                    en,
-                                    [-flank_dir[0], flank_dir[1]],
-                                    [-flank_normal[0], flank_normal[1]],
-                                    *flank_t_min,
-                                    *flank_t_max,
-                                ),
-                                1,
-                            )
+                            (&rear_flank, &front_flank, 1)
                         };
-                        let others = [&land, &flanks[1 - facing]];
+                        let far = &flanks[1 - facing];
+                        let tooth = Convex {
+                            facing: &flanks[facing],
+                            lines: [&land, far],
+                            far_corner: Some(far.at(far.t0)),
+                        };
                         let nc = edge_on_convex(
-                            &link,
-                            &flanks[facing],
-                            others,
+                            link,
+                            other,
+                            &tooth,
                             max_depth,
                             SKIP_CLEAR_ENDS,
                             &mut pair,

@@ -20,7 +20,8 @@ pub struct Contact {
     /// Penetration depth [m], > 0.
     pub depth: f64,
     /// Which corner made it, where a pair has several (`pair::edge_on_convex`:
-    /// 0, 1 the link edge's ends on the facing edge, 2, 3 the facing edge's
-    /// ends, 4 to 7 the link ends on the other lines), else 0.
+    /// 0, 1 the link edge's ends on the facing edge, 4 to 7 on the other
+    /// lines; 2, 3 the facing edge's ends, 8 the far corner on the link edge,
+    /// 9 to 12 the corners on the plate's other lines), else 0.
     pub vertex: u8,
 }

@@ -47,29 +47,78 @@ impl Edge {
 /// rounding of coordinates (1e-17 m at 0.1 m), far below any contact depth.
 pub const CLEAR: f64 = 1e-12;
 
-/// Edge of a link against a convex body bounded by `facing` (the edge it
-/// meets, its ends tested against the link edge) and the lines of `others`
-/// (for a silent tooth: its top land and far flank). A link end is in contact when it lies inside every line and not past the facing
-/// edge's `t1` (the root); its depth and normal are those of the nearest
-/// line, so a corner that rides over the tooth tip meets the land from zero
-/// depth instead of sinking unseen past the tip corner until the flank finds
-/// it deep. Vertices: 0, 1 the link ends on `facing`, 4 + 2 k + (0, 1) on
-/// `others[k]`, 2, 3 the facing edge's ends. Two nearly parallel overlapping
-/// edges give the two ends of their overlap, a discrete line load.
-/// `skip_clear`: when both link ends clear the facing line (by `CLEAR`) and
-/// the link's outward normal does not point along the facing one, the whole
-/// link edge is clear and its material lies further out still, so the facing
-/// edge's ends cannot lie in it and are not tested (the reference kernel
-/// tests them always). Returns the number of contacts (at most 4).
+/// A convex body a link edge meets: `facing`, the edge it meets (its ends are
+/// corners of the body), the body's two other lines, and its corner on the far
+/// line, if any (a silent tooth: the top land and far flank, the far tip corner).
+#[derive(Clone, Copy, Debug)]
+pub struct Convex<'a> {
+    pub facing: &'a Edge,
+    pub lines: [&'a Edge; 2],
+    pub far_corner: Option<[f64; 2]>,
+}
+
+/// Depth, outward normal and line (0 the flank, 1 its end cap, 2 the other
+/// flank) of point `p` in a link plate near its flank `link`: behind the
+/// flank's line, not before its pin end `t0`, and behind the plate's `other`
+/// flank. The flank's open inner end `t1` is closed by its end cap, the
+/// line across the flank there (the link tooth's tip and inside flank, which
+/// the shape does not model, lie behind it), so a point entering there is
+/// seen from zero depth: the depth is the distance to the nearest line,
+/// continuous along any path inside.
+#[inline(always)]
+fn in_link_plate(p: [f64; 2], link: &Edge, other: &Edge) -> Option<(f64, [f64; 2], u8)> {
+    let r = sub(p, link.origin);
+    let depth = -dot(r, link.normal);
+    if depth <= 0.0 {
+        return None;
+    }
+    let t = dot(r, link.dir);
+    if t < link.t0 || t > link.t1 {
+        return None;
+    }
+    let beyond = -dot(sub(p, other.origin), other.normal);
+    if beyond <= 0.0 {
+        return None;
+    }
+    let mut nearest = (depth, link.normal, 0);
+    if link.t1 - t < nearest.0 {
+        nearest = (link.t1 - t, link.dir, 1);
+    }
+    if beyond < nearest.0 {
+        nearest = (beyond, other.normal, 2);
+    }
+    Some(nearest)
+}
+
+/// Edge `link` of a link plate (its other flank `other`) against a convex
+/// body. A link end is in contact when it lies inside every line of the body
+/// and not past the facing edge's `t1` (the root); a corner of the body (the
+/// facing edge's `t0` end, the far corner) when it lies in the plate
+/// (`in_link_plate`). Either way the depth and normal are those of the
+/// nearest line, so a corner that rides over the other body's tip or end is
+/// seen from zero depth instead of sinking unseen until a facing line finds
+/// it deep. The facing edge's `t1` end is met on the link edge alone, within
+/// its range. Vertices: 0, 1 the link ends on `facing`, 4 + 2 k + (0, 1) on
+/// `lines[k]`; 2, 3 the facing edge's ends and 8 the far corner on the link
+/// edge, 9 + c on its end cap, 11 + c on the other flank (c = 0 the facing
+/// edge's `t0` end, 1 the far corner). Two nearly parallel overlapping edges
+/// give the two ends of their overlap, a discrete line load. `skip_clear`:
+/// when both link ends clear the facing line (by `CLEAR`) and the link's
+/// outward normal does not point along the facing one, the plate near the
+/// edge lies further out still (it lies behind the edge and within its
+/// range), so the facing edge's ends cannot lie in it and are not tested (the
+/// reference kernel tests them always). Returns the number of contacts (at
+/// most 5).
 #[inline]
 pub fn edge_on_convex(
     link: &Edge,
-    facing: &Edge,
-    others: [&Edge; 2],
+    other: &Edge,
+    body: &Convex,
     max_depth: f64,
     skip_clear: bool,
-    out: &mut [Contact; 4],
+    out: &mut [Contact; 5],
 ) -> usize {
+    let facing = body.facing;
     let mut n = 0;
     let mut clear = true;
     'ends: for (vertex, t) in [(0u8, link.t0), (1, link.t1)] {
@@ -81,7 +130,7 @@ pub fn edge_on_convex(
             continue;
         }
         let mut nearest = (depth, facing.normal, vertex);
-        for (k, e) in others.iter().enumerate() {
+        for (k, e) in body.lines.iter().enumerate() {
             let d = -dot(sub(p, e.origin), e.normal);
             if d <= 0.0 {
                 continue 'ends;
@@ -101,20 +150,38 @@ pub fn edge_on_convex(
             n += 1;
         }
     }
-    if skip_clear && clear && dot(link.normal, facing.normal) <= 0.0 {
-        return n;
-    }
-    for (vertex, t) in [(2, facing.t0), (3, facing.t1)] {
-        let p = facing.at(t);
+    let skip_facing = skip_clear && clear && dot(link.normal, facing.normal) <= 0.0;
+    let tip_corner = |c: usize, p: [f64; 2], out: &mut [Contact; 5], n: &mut usize| {
+        if let Some((depth, normal, line)) = in_link_plate(p, link, other) {
+            if depth <= max_depth {
+                out[*n] = Contact {
+                    point: p,
+                    normal: scale(normal, -1.0),
+                    depth,
+                    vertex: [[2, 8], [9, 10], [11, 12]][line as usize][c],
+                };
+                *n += 1;
+            }
+        }
+    };
+    if !skip_facing {
+        tip_corner(0, facing.at(facing.t0), out, &mut n);
+        // The facing edge's other end is no corner of the body (a tooth's
+        // flank runs into its root there): an end of the overlap of the
+        // two edges, met on the link edge only.
+        let p = facing.at(facing.t1);
         if let Some(depth) = link.depth_of(p, max_depth) {
             out[n] = Contact {
                 point: p,
                 normal: scale(link.normal, -1.0),
                 depth,
-                vertex,
+                vertex: 3,
             };
             n += 1;
         }
+    }
+    if let Some(p) = body.far_corner {
+        tip_corner(1, p, out, &mut n);
     }
     n
 }
@@ -205,8 +272,9 @@ pub fn point_convex_arc(
 mod tests {
     use super::*;
 
-    /// A link edge against the segment `body` alone: its end caps bound it.
-    fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 4]) -> usize {
+    /// A link edge against the segment `body` alone: its end caps bound it;
+    /// the link's other flank is a line 1 m behind its edge.
+    fn edge_edge(link: &Edge, body: &Edge, max_depth: f64, out: &mut [Contact; 5]) -> usize {
         let cap = |t: f64, s: f64| Edge {
             origin: body.at(t),
             dir: body.normal,
@@ -215,7 +283,17 @@ mod tests {
             t1: 0.0,
         };
         let (c0, c1) = (cap(body.t0, -1.0), cap(body.t1, 1.0));
-        edge_on_convex(link, body, [&c0, &c1], max_depth, true, out)
+        let other = Edge {
+            origin: sub(link.origin, link.normal),
+            normal: scale(link.normal, -1.0),
+            ..*link
+        };
+        let body = Convex {
+            facing: body,
+            lines: [&c0, &c1],
+            far_corner: None,
+        };
+        edge_on_convex(link, &other, &body, max_depth, true, out)
     }
 
     fn flat(y: f64) -> Edge {
@@ -239,7 +317,7 @@ mod tests {
             t0: 0.0,
             t1: 2.0,
         };
-        let mut out = [Contact::default(); 4];
+        let mut out = [Contact::default(); 5];
         let n = edge_edge(&link, &flat(0.0), 1e-3, &mut out);
         assert_eq!(n, 2);
         let xs: Vec<f64> = out[..n].iter().map(|c| c.point[0]).collect();
@@ -260,7 +338,7 @@ mod tests {
             t0: 0.0,
             t1: 0.5,
         };
-        let mut out = [Contact::default(); 4];
+        let mut out = [Contact::default(); 5];
         assert_eq!(edge_edge(&link, &flat(0.0), 1e-3, &mut out), 0);
     }
 
@@ -280,7 +358,7 @@ mod tests {
             t1: 1e-3,
         };
         assert!(link.at(link.t0)[1] > CLEAR && link.at(link.t1)[1] > CLEAR);
-        let mut out = [Contact::default(); 4];
+        let mut out = [Contact::default(); 5];
         assert_eq!(edge_edge(&link, &flat(0.0), 1e-3, &mut out), 1);
         assert_eq!(out[0].vertex, 3);
         assert!((out[0].depth - depth).abs() < 1e-15);

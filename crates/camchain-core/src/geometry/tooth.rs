@@ -186,7 +186,7 @@ impl ToothShape {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::pair::edge_on_convex;
+    use crate::geometry::pair::{edge_on_convex, Convex};
     use crate::geometry::vec2::{dot, rotate, sub};
     use crate::geometry::Contact;
 
@@ -201,8 +201,9 @@ mod tests {
         }
     }
 
-    /// Front flank of the link behind a seated pin at (R, 0), in the tooth frame.
-    fn seated_front_flank(shape: &LinkShape, z: usize, p: f64) -> Edge {
+    /// Front and rear flank of the link behind a seated pin at (R, 0), in the
+    /// tooth frame.
+    fn seated_plate(shape: &LinkShape, z: usize, p: f64) -> (Edge, Edge) {
         let LinkShape::Silent {
             flank_t_min,
             flank_t_max,
@@ -219,12 +220,29 @@ mod tests {
         let ex = [h.sin(), h.cos()];
         let en = [-h.cos(), h.sin()];
         let map = |v: [f64; 2]| add(scale(ex, v[0]), scale(en, v[1]));
-        Edge {
-            origin: [r, 0.0],
-            dir: map(*flank_dir),
-            normal: map(*flank_normal),
+        let flank = |origin, dir: [f64; 2], normal: [f64; 2]| Edge {
+            origin,
+            dir: map(dir),
+            normal: map(normal),
             t0: *flank_t_min,
             t1: *flank_t_max,
+        };
+        (
+            flank([r, 0.0], *flank_dir, *flank_normal),
+            flank(
+                sub([r, 0.0], scale(ex, p)),
+                [-flank_dir[0], flank_dir[1]],
+                [-flank_normal[0], flank_normal[1]],
+            ),
+        )
+    }
+
+    /// A silent tooth as the link behind its pin meets it.
+    fn behind_facing<'a>(behind: &'a Edge, ahead: &'a Edge, tip: &'a Edge) -> Convex<'a> {
+        Convex {
+            facing: behind,
+            lines: [tip, ahead],
+            far_corner: Some(ahead.at(ahead.t0)),
         }
     }
 
@@ -238,14 +256,21 @@ mod tests {
             let ToothShape::Silent { behind, ahead, tip } = tooth else {
                 unreachable!()
             };
-            let edge_edge = |link: &Edge, behind: &Edge, md: f64, out: &mut [Contact; 4]| {
-                edge_on_convex(link, behind, [&tip, &ahead], md, true, out)
+            let (link, rear) = seated_plate(&shape, z, p);
+            let edge_edge = |link: &Edge, behind: &Edge, md: f64, out: &mut [Contact; 5]| {
+                edge_on_convex(
+                    link,
+                    &rear,
+                    &behind_facing(behind, &ahead, &tip),
+                    md,
+                    true,
+                    out,
+                )
             };
-            let link = seated_front_flank(&shape, z, p);
             // Same line, opposite normals: touching, no penetration.
             assert!((dot(link.dir, behind.dir) - 1.0).abs() < 1e-12, "z={z}");
             assert!((dot(link.normal, behind.normal) + 1.0).abs() < 1e-12);
-            let mut out = [Contact::default(); 4];
+            let mut out = [Contact::default(); 5];
             let mut apart = link;
             apart.origin = add(link.origin, scale(behind.normal, 1e-9));
             assert_eq!(edge_edge(&apart, &behind, 1e-3, &mut out), 0);
@@ -283,7 +308,7 @@ mod tests {
             [u - 60e-6, w + 0.1e-3],
             [u - 60e-6, -w - 0.1e-3],
         ];
-        let mut out = [Contact::default(); 4];
+        let mut out = [Contact::default(); 5];
         let mut last: Option<([f64; 2], f64)> = None;
         let mut deepest: f64 = 0.0;
         for leg in path.windows(2) {
@@ -297,7 +322,14 @@ mod tests {
                     t0: 1e-3,
                     t1: 0.0,
                 };
-                let n = edge_on_convex(&link, &behind, [&tip, &ahead], 1e-3, true, &mut out);
+                // Its other flank far behind.
+                let other = Edge {
+                    origin: [q[0], q[1] - 1.0],
+                    normal: [0.0, -1.0],
+                    ..link
+                };
+                let tooth = behind_facing(&behind, &ahead, &tip);
+                let n = edge_on_convex(&link, &other, &tooth, 1e-3, true, &mut out);
                 let depth = out[..n]
                     .iter()
                     .filter(|c| c.vertex != 2 && c.vertex != 3)
@@ -317,6 +349,82 @@ mod tests {
     }
 
     #[test]
+    fn regression_a_tooth_tip_corner_entering_a_link_flank_past_its_inner_end_is_found_from_zero_depth(
+    ) {
+        // Bug (review4 G1): a tooth's tip corner was tested only against the
+        // link flank within its range and max_depth, and the far tip corner
+        // never. On a 1056-link drive climbing the teeth a corner entered a
+        // link plate through the flank's open inner end, 0.4-0.6 mm behind the
+        // flank line, and sat there unseen (deeper than max_depth once in
+        // range) or was found 0.48 mm deep and stopped the run. Now the
+        // flank's inner end is closed by its end cap, and both tip corners
+        // are tested against the plate: the depth is the distance to the
+        // nearest of its lines, from zero, continuous along any path.
+        let shape = silent_link();
+        let (z, p) = (18, 6.35e-3);
+        let r = p / (2.0 * (PI / z as f64).sin());
+        let tooth = ToothShape::new(&shape, r, z, 0.6e-3, 3.0e-3, 20e-6).unwrap();
+        let ToothShape::Silent { behind, ahead, tip } = tooth else {
+            unreachable!()
+        };
+        let (front, rear) = seated_plate(&shape, z, p);
+        let (t1, max_depth) = (front.t1, 0.5e-3);
+        // Each tip corner in turn, at (t along the front flank, depth behind
+        // its line): in past the inner end 0.45 mm deep, then out through
+        // the flank.
+        let path = [
+            [t1 + 0.1e-3, 0.45e-3],
+            [t1 - 0.3e-3, 0.45e-3],
+            [t1 - 0.3e-3, -0.05e-3],
+        ];
+        for (corner, vertices) in [
+            (behind.at(behind.t0), [2, 9, 11]),
+            (ahead.at(ahead.t0), [8, 10, 12]),
+        ] {
+            let mut out = [Contact::default(); 5];
+            let mut last: Option<([f64; 2], f64)> = None;
+            let mut deepest: f64 = 0.0;
+            for leg in path.windows(2) {
+                for k in 0..=400 {
+                    let [t, d] = add(leg[0], scale(sub(leg[1], leg[0]), k as f64 / 400.0));
+                    // The plate moved so that the corner lies at (t, d).
+                    let at = add(corner, sub(scale(front.normal, d), scale(front.dir, t)));
+                    let shift = sub(at, front.origin);
+                    let moved = |e: &Edge| Edge {
+                        origin: add(e.origin, shift),
+                        ..*e
+                    };
+                    let (link, other) = (moved(&front), moved(&rear));
+                    let tooth = behind_facing(&behind, &ahead, &tip);
+                    let n = edge_on_convex(&link, &other, &tooth, max_depth, true, &mut out);
+                    let mine = out[..n].iter().filter(|c| vertices.contains(&c.vertex));
+                    let depth = mine.clone().map(|c| c.depth).fold(0.0, f64::max);
+                    for c in mine {
+                        assert_eq!(c.point, corner);
+                        // Pushed back along the flank off the cap, else off the flank.
+                        let off = if c.vertex == vertices[1] {
+                            link.dir
+                        } else {
+                            link.normal
+                        };
+                        assert!(dot(c.normal, off) < -1.0 + 1e-12, "{t} {d}");
+                    }
+                    let q = [t, d];
+                    if let Some((q0, d0)) = last {
+                        let step = dot(sub(q, q0), sub(q, q0)).sqrt();
+                        assert!((depth - d0).abs() <= step * (1.0 + 1e-9) + 1e-15, "{q:?}");
+                    }
+                    last = Some((q, depth));
+                    deepest = deepest.max(depth);
+                }
+            }
+            // 0.3 mm past the cap, 0 once out through the flank.
+            assert!((deepest - 0.3e-3).abs() < 1e-9, "{deepest}");
+            assert_eq!(last.unwrap().1, 0.0);
+        }
+    }
+
+    #[test]
     fn backlash_opens_a_gap() {
         let shape = silent_link();
         let p = 6.35e-3;
@@ -325,13 +433,20 @@ mod tests {
         let ToothShape::Silent { behind, ahead, tip } = tooth else {
             unreachable!()
         };
-        let edge_edge = |link: &Edge, behind: &Edge, md: f64, out: &mut [Contact; 4]| {
-            edge_on_convex(link, behind, [&tip, &ahead], md, true, out)
+        let (link, rear) = seated_plate(&shape, 24, p);
+        let edge_edge = |link: &Edge, behind: &Edge, md: f64, out: &mut [Contact; 5]| {
+            edge_on_convex(
+                link,
+                &rear,
+                &behind_facing(behind, &ahead, &tip),
+                md,
+                true,
+                out,
+            )
         };
-        let link = seated_front_flank(&shape, 24, p);
         let mut sunk = link;
         sunk.origin = add(link.origin, scale(behind.normal, -15e-6));
-        let mut out = [Contact::default(); 4];
+        let mut out = [Contact::default(); 5];
         assert_eq!(edge_edge(&sunk, &behind, 1e-3, &mut out), 0);
         sunk.origin = add(link.origin, scale(behind.normal, -25e-6));
         let n = edge_edge(&sunk, &behind, 1e-3, &mut out);
