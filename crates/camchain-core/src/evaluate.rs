@@ -1,15 +1,13 @@
-//! One force evaluation, a row of named stages: kinematics -> bushings ->
-//! contact detection -> contact forces -> tensioners -> accelerations of the
-//! free sprockets, sliders and guides. Link accelerations are the force sums
-//! over mass, taken by the integrator (`state::kick`).
+//! The stages of a force evaluation beside the bushings (`joints`) and the
+//! contacts (`contacts`): pin kinematics, tensioners, and the accelerations
+//! of the free sprockets, sliders and guides. Their order is
+//! `integrate::evaluate_with`.
 
-use crate::contacts::{apply_contacts, detect_guide_contacts, detect_tooth_contacts};
 use crate::data::{Data, WHERE_PLUNGER};
 use crate::forces::camload::{friction_torque, load_torque};
 use crate::forces::contact::MIN_IMPACT_SPEED;
 use crate::forces::tensioner::plunger_force;
 use crate::geometry::vec2::{add, cross, dot, rotate, scale, spin, sub};
-use crate::joints::bushings;
 use crate::model::{Model, SprocketMotion};
 use crate::state::links;
 
@@ -147,19 +145,4 @@ pub(crate) fn guide_and_sprocket_motion(m: &Model, d: &mut Data) {
             d.f[s] = f / sl.mass;
         }
     }
-}
-
-/// Evaluate all forces at the current state.
-pub fn evaluate(m: &Model, d: &mut Data) {
-    d.extremes.max_stretch = 0.0;
-    d.extremes.max_depth_share = 0.0;
-    d.extremes.max_depth = 0.0;
-    kinematics(m, d);
-    bushings(m, d);
-    d.contacts.clear();
-    detect_tooth_contacts(m, d);
-    detect_guide_contacts(m, d);
-    apply_contacts(m, d);
-    tensioners(m, d);
-    guide_and_sprocket_motion(m, d);
 }

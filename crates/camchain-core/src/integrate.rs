@@ -31,12 +31,14 @@
 //! links, which move with them. The guide contact law counts only in a drive
 //! with guides.
 
+use crate::contacts::{apply_contacts, detect_guide_contacts, detect_tooth_contacts};
 use crate::data::{Data, Status, WHERE_GUIDE, WHERE_PLUNGER, WHERE_TOOTH};
-use crate::evaluate::evaluate;
+use crate::evaluate::{guide_and_sprocket_motion, kinematics, tensioners};
 use crate::forces::bushing::pin_anchor_stiffness;
 use crate::forces::contact::ContactLaw;
 use crate::forces::drive::driver_motion;
 use crate::geometry::vec2::turn_small;
+use crate::joints::bushings;
 use crate::model::{Model, SprocketMotion, DIVERGED_STRETCH_PER_PITCH};
 use crate::state;
 
@@ -169,16 +171,108 @@ pub(crate) fn drive(m: &Model, d: &mut Data, t: f64) {
     }
 }
 
-/// Bring forces in line with the state (before the first step).
-pub fn prepare(m: &Model, d: &mut Data) {
-    prepare_with(m, d, evaluate);
+/// The stages of a step, in their order in `step_with`: the run's kernel
+/// (`Kernel`), the profile's with every stage outlined (`staged`) and the
+/// reference kernels (`reference`) differ only in which function does a
+/// stage. Each default is the run's stage.
+pub trait Stages {
+    #[inline(always)]
+    fn kick(m: &Model, d: &mut Data, h: f64) {
+        kick(m, d, h);
+    }
+    #[inline(always)]
+    fn drift(m: &Model, d: &mut Data, dt: f64) {
+        drift(m, d, dt);
+    }
+    #[inline(always)]
+    fn kinematics(m: &Model, d: &mut Data) {
+        kinematics(m, d);
+    }
+    #[inline(always)]
+    fn bushings(m: &Model, d: &mut Data) {
+        bushings(m, d);
+    }
+    #[inline(always)]
+    fn tooth_detection(m: &Model, d: &mut Data) {
+        detect_tooth_contacts(m, d);
+    }
+    #[inline(always)]
+    fn guide_detection(m: &Model, d: &mut Data) {
+        detect_guide_contacts(m, d);
+    }
+    #[inline(always)]
+    fn apply_contacts(m: &Model, d: &mut Data) {
+        apply_contacts(m, d);
+    }
+    #[inline(always)]
+    fn tensioners(m: &Model, d: &mut Data) {
+        tensioners(m, d);
+    }
+    #[inline(always)]
+    fn guide_and_sprocket_motion(m: &Model, d: &mut Data) {
+        guide_and_sprocket_motion(m, d);
+    }
 }
 
-/// `prepare` with a given force evaluation (a kernel variant).
-pub fn prepare_with(m: &Model, d: &mut Data, evaluate: fn(&Model, &mut Data)) {
+/// The run's stages.
+pub struct Kernel;
+impl Stages for Kernel {}
+
+/// What `step_with` has done when it calls its `lap` with k: `STAGES[k]`.
+pub const STAGES: [&str; 10] = [
+    "kick",
+    "drift",
+    "kinematics",
+    "bushings",
+    "tooth_detection",
+    "guide_detection",
+    "apply_contacts",
+    "tensioners",
+    "guide_and_sprocket_motion",
+    "kick, check",
+];
+
+/// Evaluate all forces at the current state: kinematics -> bushings ->
+/// contact detection -> contact forces -> tensioners -> accelerations of the
+/// free sprockets, sliders and guides. Link accelerations are the force sums
+/// over mass, taken by the kick.
+pub fn evaluate(m: &Model, d: &mut Data) {
+    evaluate_with::<Kernel>(m, d, &mut |_| {});
+}
+
+/// `evaluate` with stages `S`, `lap` called after each (`STAGES` 2-8).
+#[inline(always)]
+pub fn evaluate_with<S: Stages>(m: &Model, d: &mut Data, lap: &mut impl FnMut(usize)) {
+    d.extremes.max_stretch = 0.0;
+    d.extremes.max_depth_share = 0.0;
+    d.extremes.max_depth = 0.0;
+    S::kinematics(m, d);
+    lap(2);
+    S::bushings(m, d);
+    lap(3);
+    d.contacts.clear();
+    S::tooth_detection(m, d);
+    lap(4);
+    S::guide_detection(m, d);
+    lap(5);
+    S::apply_contacts(m, d);
+    lap(6);
+    S::tensioners(m, d);
+    lap(7);
+    S::guide_and_sprocket_motion(m, d);
+    lap(8);
+}
+
+/// Bring forces in line with the state (before the first step).
+pub fn prepare(m: &Model, d: &mut Data) {
+    prepare_with::<Kernel>(m, d);
+}
+
+/// `prepare` with stages `S` (a kernel variant).
+pub fn prepare_with<S: Stages>(m: &Model, d: &mut Data) {
     d.sync_orientation();
     drive(m, d, d.time);
-    evaluate(m, d);
+    evaluate_with::<S>(m, d, &mut |_| {});
 }
 
 /// Velocities by half a step of the current rates (every block of the layout).
@@ -224,23 +318,28 @@ fn drift_oil(m: &Model, d: &mut Data, dt: f64) {
 /// One step of size dt. Requires forces evaluated at the current state
 /// (`prepare`). Returns false (and sets `d.status`) if the run diverged.
 pub fn step(m: &Model, d: &mut Data, dt: f64) -> bool {
-    step_with(m, d, dt, evaluate)
+    step_with::<Kernel>(m, d, dt, &mut |_| {})
 }
 
-/// `step` with a given force evaluation (a kernel variant).
+/// `step` with stages `S` (a kernel variant), `lap` called after each of
+/// `STAGES` (the driver is set before the evaluation, the check after it).
 #[inline(always)]
-pub fn step_with(m: &Model, d: &mut Data, dt: f64, evaluate: fn(&Model, &mut Data)) -> bool {
+pub fn step_with<S: Stages>(m: &Model, d: &mut Data, dt: f64, lap: &mut impl FnMut(usize)) -> bool {
     let h = 0.5 * dt;
-    kick(m, d, h);
-    drift(m, d, dt);
+    S::kick(m, d, h);
+    lap(0);
+    S::drift(m, d, dt);
     if !d.hold_drivers {
         d.time += dt;
     }
     d.steps += 1;
     drive(m, d, d.time);
-    evaluate(m, d);
-    kick(m, d, h);
-    check(m, d)
+    lap(1);
+    evaluate_with::<S>(m, d, lap);
+    S::kick(m, d, h);
+    let ok = check(m, d);
+    lap(9);
+    ok
 }
 
 pub(crate) fn check(m: &Model, d: &mut Data) -> bool {

@@ -14,8 +14,10 @@
 //! - `contacts`: detection into the contact list, then the contact forces;
 //! - `contact_memory`: what a contact keeps while closed (impact speed, friction anchor);
 //! - `joints`: the bushing stage (joint forces, link force sums);
-//! - `evaluate`: one force evaluation (a row of named stages);
-//! - `integrate`: velocity Verlet step, the step rule, divergence checks;
+//! - `evaluate`: the kinematics, tensioner and body-motion stages;
+//! - `integrate`: the stages of a step in their order (`Stages`, written once
+//!   for the run, the staged profile and the reference kernels), velocity
+//!   Verlet, the step rule, divergence checks;
 //! - `assembly`: static pre-load by dynamic relaxation, running start;
 //! - `record`: the table of recorded fields, the recorder;
 //! - `simulation`: model + data + recorder, what the binding drives.

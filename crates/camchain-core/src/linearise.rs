@@ -2,7 +2,7 @@
 //! state: `camchain.studies.modes` differentiates them by central differences.
 
 use crate::data::Data;
-use crate::evaluate::evaluate;
+use crate::integrate::evaluate;
 use crate::model::{Model, SprocketMotion};
 use crate::state::Inertia;
 

@@ -6,13 +6,10 @@
 //! One module per kind of stage: the detection stages in `detection`, the
 //! kinematics and bushings here, with the variants and the side-by-side tests.
 
-use crate::contacts::{self, apply_contacts};
 use crate::data::Data;
 use crate::data::{Extremes, Pins};
-use crate::evaluate::{guide_and_sprocket_motion, tensioners};
 use crate::forces::bushing;
-use crate::integrate::{self, step_with};
-use crate::joints;
+use crate::integrate::{self, step_with, Stages};
 use crate::model::Model;
 use crate::state::{links, links_mut};
 
@@ -22,21 +19,24 @@ pub use detection::*;
 /// A kernel variant: one whole step (as `integrate::step`).
 pub type Step = fn(&Model, &mut Data, f64) -> bool;
 
+/// The step with stages `S`.
+fn step<S: Stages>(m: &Model, d: &mut Data, dt: f64) -> bool {
+    step_with::<S>(m, d, dt, &mut |_| {})
+}
+
 /// The kernel from the reference to today's, one change at a time, each
 /// variant with the stages of the one before and one change more: what
 /// `examples/kernels.rs` times against each other.
 pub const VARIANTS: &[(&str, Step)] = &[
-    ("reference", |m, d, dt| step_with(m, d, dt, evaluate)),
+    ("reference", step::<Reference>),
     (
         "detection on slices, last tooth kept (main at 05:27)",
-        |m, d, dt| step_with(m, d, dt, with_new_detection),
+        step::<NewDetection>,
     ),
-    ("two-pass bushings", |m, d, dt| {
-        step_with(m, d, dt, with_two_pass_bushings)
-    }),
+    ("two-pass bushings", step::<TwoPassBushings>),
     (
         "kinematics without bounds checks (main at 08:01)",
-        |m, d, dt| step_with(m, d, dt, with_bounds_free_kinematics),
+        step::<BoundsFreeKinematics>,
     ),
     (
         "flank pairs skip the tooth ends when clear (today)",
@@ -44,73 +44,55 @@ pub const VARIANTS: &[(&str, Step)] = &[
     ),
 ];
 
-/// The evaluation with stages `kinematics`, `bushings`, tooth and guide
-/// detection given.
-#[inline(always)]
-fn evaluate_stages(
-    m: &Model,
-    d: &mut Data,
-    kinematics: fn(&Model, &mut Data),
-    bushings: fn(&Model, &mut Data),
-    tooth: fn(&Model, &mut Data),
-    guide: fn(&Model, &mut Data),
-) {
-    d.extremes.max_stretch = 0.0;
-    d.extremes.max_depth_share = 0.0;
-    d.extremes.max_depth = 0.0;
-    kinematics(m, d);
-    bushings(m, d);
-    d.contacts.clear();
-    tooth(m, d);
-    guide(m, d);
-    apply_contacts(m, d);
-    tensioners(m, d);
-    guide_and_sprocket_motion(m, d);
+/// The stages before issue 10, every one as it was.
+struct Reference;
+impl Stages for Reference {
+    fn kinematics(m: &Model, d: &mut Data) {
+        kinematics(m, d);
+    }
+    fn bushings(m: &Model, d: &mut Data) {
+        bushings(m, d);
+    }
+    fn tooth_detection(m: &Model, d: &mut Data) {
+        detect_tooth_contacts(m, d);
+    }
+    fn guide_detection(m: &Model, d: &mut Data) {
+        detect_guide_contacts(m, d);
+    }
 }
 
-fn with_new_detection(m: &Model, d: &mut Data) {
-    evaluate_stages(
-        m,
-        d,
-        kinematics,
-        bushings,
-        detect_tooth_contacts_every_end,
-        contacts::detect_guide_contacts,
-    );
+/// The reference with today's guide detection and the tooth detection
+/// before the flank pairs skipped clear ends.
+struct NewDetection;
+impl Stages for NewDetection {
+    fn kinematics(m: &Model, d: &mut Data) {
+        kinematics(m, d);
+    }
+    fn bushings(m: &Model, d: &mut Data) {
+        bushings(m, d);
+    }
+    fn tooth_detection(m: &Model, d: &mut Data) {
+        detect_tooth_contacts_every_end(m, d);
+    }
 }
 
-fn with_two_pass_bushings(m: &Model, d: &mut Data) {
-    evaluate_stages(
-        m,
-        d,
-        kinematics,
-        joints::bushings,
-        detect_tooth_contacts_every_end,
-        contacts::detect_guide_contacts,
-    );
+/// And today's bushings.
+struct TwoPassBushings;
+impl Stages for TwoPassBushings {
+    fn kinematics(m: &Model, d: &mut Data) {
+        kinematics(m, d);
+    }
+    fn tooth_detection(m: &Model, d: &mut Data) {
+        detect_tooth_contacts_every_end(m, d);
+    }
 }
 
-fn with_bounds_free_kinematics(m: &Model, d: &mut Data) {
-    evaluate_stages(
-        m,
-        d,
-        crate::evaluate::kinematics,
-        joints::bushings,
-        detect_tooth_contacts_every_end,
-        contacts::detect_guide_contacts,
-    );
-}
-
-/// The evaluation before issue 10: every stage as it was.
-pub fn evaluate(m: &Model, d: &mut Data) {
-    evaluate_stages(
-        m,
-        d,
-        kinematics,
-        bushings,
-        detect_tooth_contacts,
-        detect_guide_contacts,
-    );
+/// And today's kinematics.
+struct BoundsFreeKinematics;
+impl Stages for BoundsFreeKinematics {
+    fn tooth_detection(m: &Model, d: &mut Data) {
+        detect_tooth_contacts_every_end(m, d);
+    }
 }
 
 /// Pin positions and velocities from the link states; force sums reset to gravity.
@@ -255,7 +237,8 @@ pub fn bushings(m: &Model, d: &mut Data) {
 
 #[cfg(test)]
 mod tests {
-    use crate::integrate::{prepare_with, step_with};
+    use super::{step, Reference};
+    use crate::integrate::{self, prepare_with, Kernel};
     use crate::{Model, Simulation};
 
     fn same(a: &[f64], b: &[f64]) -> bool {
@@ -278,11 +261,11 @@ mod tests {
     fn run_both(sim: &Simulation, steps: usize) -> crate::Data {
         let (m, dt) = (&sim.model, sim.dt);
         let (mut new, mut old) = (sim.data.clone(), sim.data.clone());
-        prepare_with(m, &mut new, crate::evaluate::evaluate);
-        prepare_with(m, &mut old, super::evaluate);
+        prepare_with::<Kernel>(m, &mut new);
+        prepare_with::<Reference>(m, &mut old);
         for k in 0..steps {
-            assert!(step_with(m, &mut new, dt, crate::evaluate::evaluate));
-            assert!(step_with(m, &mut old, dt, super::evaluate));
+            assert!(integrate::step(m, &mut new, dt));
+            assert!(step::<Reference>(m, &mut old, dt));
             assert!(
                 same(&new.q, &old.q)
                     && same(&new.v, &old.v)
