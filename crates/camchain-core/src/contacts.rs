@@ -104,13 +104,20 @@ fn nearest_tooth(
 }
 
 pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
-    detect_tooth_contacts_testing::<true>(m, d);
+    detect_tooth_contacts_testing::<true, _>(m, d, edge_on_convex);
 }
 
-/// Tooth detection; `SKIP_CLEAR_ENDS` as `edge_on_convex`'s `skip_clear`
-/// (the reference kernel tests every end, `reference::detection`).
+/// Tooth detection with `pair` as the test of a link flank against a silent
+/// tooth, `SKIP_CLEAR_ENDS` its `skip_clear` (the reference kernels test every
+/// end and the flank pairs as they were, `reference::detection`).
 #[inline(always)]
-pub(crate) fn detect_tooth_contacts_testing<const SKIP_CLEAR_ENDS: bool>(m: &Model, d: &mut Data) {
+pub(crate) fn detect_tooth_contacts_testing<const SKIP_CLEAR_ENDS: bool, P>(
+    m: &Model,
+    d: &mut Data,
+    pair_test: P,
+) where
+    P: Fn(&Edge, &Edge, &Convex, f64, bool, &mut [Contact; 5]) -> usize,
+{
     let n = m.n_links;
     let sense = m.sense;
     let max_depth = m.tooth_contact.max_depth;
@@ -202,14 +209,8 @@ pub(crate) fn detect_tooth_contacts_testing<const SKIP_CLEAR_ENDS: bool>(m: &Mod
                             lines: [&land, far],
                             far_corner: Some(far.at(far.t0)),
                         };
-                        let nc = edge_on_convex(
-                            link,
-                            other,
-                            &tooth,
-                            max_depth,
-                            SKIP_CLEAR_ENDS,
-                            &mut pair,
-                        );
+                        let nc =
+                            pair_test(link, other, &tooth, max_depth, SKIP_CLEAR_ENDS, &mut pair);
                         for c in &pair[..nc] {
                             let entry = LinkContact {
                                 link: i,

@@ -106,9 +106,9 @@ fn in_link_plate(p: [f64; 2], link: &Edge, other: &Edge) -> Option<(f64, [f64; 2
 /// when both link ends clear the facing line (by `CLEAR`) and the link's
 /// outward normal does not point along the facing one, the plate near the
 /// edge lies further out still (it lies behind the edge and within its
-/// range), so the facing edge's ends cannot lie in it and are not tested (the
-/// reference kernel tests them always). Returns the number of contacts (at
-/// most 5).
+/// range), so no point of the body (behind its facing line) can lie in it
+/// and the body's corners are not tested (the reference kernel tests the
+/// facing edge's ends always). Returns the number of contacts (at most 5).
 #[inline]
 pub fn edge_on_convex(
     link: &Edge,
@@ -179,9 +179,9 @@ pub fn edge_on_convex(
             };
             n += 1;
         }
-    }
-    if let Some(p) = body.far_corner {
-        tip_corner(1, p, out, &mut n);
+        if let Some(p) = body.far_corner {
+            tip_corner(1, p, out, &mut n);
+        }
     }
     n
 }

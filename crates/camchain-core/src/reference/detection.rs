@@ -7,7 +7,7 @@ use crate::contact_memory::{guide_feature, tooth_feature};
 use crate::contacts::{self, link_edge, sprocket_centre};
 use crate::data::{Against, Data, LinkContact, WHERE_GUIDE, WHERE_TOOTH};
 use crate::geometry::link::LinkShape;
-use crate::geometry::pair::{circle_edge, circle_in_arc, point_convex_arc, Edge, CLEAR};
+use crate::geometry::pair::{circle_edge, circle_in_arc, point_convex_arc, Convex, Edge, CLEAR};
 use crate::geometry::shoe::place;
 use crate::geometry::tooth::{edge_to_world, ToothShape};
 use crate::geometry::vec2::{add, dot, fast_atan2, scale, sub};
@@ -26,14 +26,15 @@ fn found(d: &mut Data, law_depth: f64, kind: u8, body: usize, c: LinkContact) {
 /// link plate (review4 G1): the facing edge's ends against the link edge
 /// alone, within its range and `max_depth`; the far tip corner never.
 #[inline]
-fn edge_on_convex_without_corners(
+pub(super) fn edge_on_convex_without_corners(
     link: &Edge,
-    facing: &Edge,
-    others: [&Edge; 2],
+    _other: &Edge,
+    body: &Convex,
     max_depth: f64,
     skip_clear: bool,
-    out: &mut [Contact; 4],
+    out: &mut [Contact; 5],
 ) -> usize {
+    let (facing, others) = (body.facing, body.lines);
     let mut n = 0;
     let mut clear = true;
     'ends: for (vertex, t) in [(0u8, link.t0), (1, link.t1)] {
@@ -92,7 +93,7 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
         let (sphi, cphi) = d.q[m.layout.sprocket_angle.start + k].sin_cos();
         let z = sp.teeth;
         let per_tooth = z as f64 / TAU;
-        let mut pair = [Contact::default(); 4];
+        let mut pair = [Contact::default(); 5];
         // Pins: the rear pin of every link, plus the front pin of the last
         // link of an open strand.
         let n_pins = if m.closed { n } else { n + 1 };
@@ -170,14 +171,13 @@ pub fn detect_tooth_contacts(m: &Model, d: &mut Data) {
                                 1,
                             )
                         };
-                        let others = [&land, &flanks[1 - facing]];
+                        let tooth = Convex {
+                            facing: &flanks[facing],
+                            lines: [&land, &flanks[1 - facing]],
+                            far_corner: None,
+                        };
                         let nc = edge_on_convex_without_corners(
-                            &link,
-                            &flanks[facing],
-                            others,
-                            max_depth,
-                            false,
-                            &mut pair,
+                            &link, &link, &tooth, max_depth, false, &mut pair,
                         );
                         for c in &pair[..nc] {
                             let entry = LinkContact {
@@ -337,8 +337,13 @@ pub fn detect_guide_contacts(m: &Model, d: &mut Data) {
     }
 }
 
-/// Today's tooth detection with every end of a flank pair tested: the
-/// kernel before the flank pairs skipped the ends of a clear pair.
+/// Tooth detection with every end of a flank pair tested: the kernel before
+/// the flank pairs skipped the ends of a clear pair.
 pub fn detect_tooth_contacts_every_end(m: &Model, d: &mut Data) {
-    contacts::detect_tooth_contacts_testing::<false>(m, d);
+    contacts::detect_tooth_contacts_testing::<false, _>(m, d, edge_on_convex_without_corners);
+}
+
+/// Tooth detection before the tooth's tip corners met the link plate.
+pub fn detect_tooth_contacts_without_corners(m: &Model, d: &mut Data) {
+    contacts::detect_tooth_contacts_testing::<true, _>(m, d, edge_on_convex_without_corners);
 }

@@ -39,7 +39,11 @@ pub const VARIANTS: &[(&str, Step)] = &[
         step::<BoundsFreeKinematics>,
     ),
     (
-        "flank pairs skip the tooth ends when clear (today)",
+        "flank pairs skip the tooth ends when clear",
+        step::<ClearPairsSkipped>,
+    ),
+    (
+        "tooth tip corners meet the link plate (today)",
         integrate::step,
     ),
 ];
@@ -92,6 +96,15 @@ struct BoundsFreeKinematics;
 impl Stages for BoundsFreeKinematics {
     fn tooth_detection(m: &Model, d: &mut Data) {
         detect_tooth_contacts_every_end(m, d);
+    }
+}
+
+/// And the flank pairs skipping the ends of a clear pair: main before the
+/// tooth's tip corners met the link plate.
+struct ClearPairsSkipped;
+impl Stages for ClearPairsSkipped {
+    fn tooth_detection(m: &Model, d: &mut Data) {
+        detect_tooth_contacts_without_corners(m, d);
     }
 }
 
