@@ -279,8 +279,6 @@ CASES = [
     sim("drive", "gravity", [math.nan, 0.0], ["gravity"]),
     sim("drive", "tooth_contact.restitution", 2.0, ["restitution"]),
     sim("drive", "tooth_contact.restitution", 0.0, ["restitution"]),
-    sim("drive", "tooth_contact.restitution", 0.3, ["tooth_contact.restitution", "0.3", "0.605"]),
-    sim("drive", "guide_contact.restitution", 0.5, ["guide_contact.restitution", "0.5", "0.605"]),
     sim("drive", "tooth_contact.tangential_stiffness", "0 N/m", ["tangential_stiffness"]),
     sim("drive", "guide_contact.tangential_stiffness", "5 N", ["tangential_stiffness", "N/m"]),
     sim("drive", "tooth_contact.impact_speed", "1 m/s", ["impact_speed", "no longer used"]),

@@ -27,8 +27,12 @@ def test_tw550_chain_drive_example():
     # slowly closed, then loaded contacts (seated links) are damped harder, so
     # the mesh-frequency ringing is less (4-run ensembles of 16 turns: span
     # RMS -9 to -11 % at 6000 rpm, SE < 0.5 N; within 0.3 % at 1000 rpm).
-    assert out[1000.0]["tension_rms"] == pytest.approx(269.7, rel=0.03)
-    assert out[6000.0]["tension_rms"] == pytest.approx(347.7, rel=0.03)
+    # Re-pinned (347.7 -> 360.8 N at 6000 rpm; 269.7 -> 269.4 N) when a contact
+    # at rest was damped at the peak of its own law's impact, not at the step
+    # rule's cap m / dt_limit (the plunger's pad 5900 -> 389 N s/m): paired
+    # ensembles of 12 x 8 turns at 6000 rpm, span RMS +3.1..+4.2 %.
+    assert out[1000.0]["tension_rms"] == pytest.approx(269.4, rel=0.03)
+    assert out[6000.0]["tension_rms"] == pytest.approx(360.8, rel=0.03)
     # One crank turn is half a cam turn, over which the cam speed swings with
     # its load; that it keeps time (2:1 within 1.5 deg) is the check.
     for s in out.values():

@@ -63,8 +63,12 @@ def test_regression_a_body_out_of_balance_is_not_at_rest(spring):
 def test_the_relaxation_to_its_ending_speed_gives_the_static_equilibrium(spring):
     # Frictionless (assembly::relax), the relaxation ends when the fastest
     # link is slower than RELAX_SPEED_TOL: its state is the static solve's
-    # to 1e-4 of every span tension, plunger and guide force (measured
-    # 1.0e-5 here; 1e-4 m/s leaves 2.2e-3).
+    # to 1e-4 of every span tension, plunger and guide force (measured 1e-6
+    # here; 1e-4 m/s leaves 2.2e-3), or to the damping the relaxation leaves
+    # on the links a guide carries, m rate speed each: the tight guide's
+    # 0.15 N (a grazing link or two) is off by 1.9e-5 N since contacts at
+    # rest are damped at their ceiling, not at m_pin / dt_limit (1e-5 before).
+    grazing = 2 * spring.config.chain.link_mass * TOL
     taut = compile_drive(spring.config, at_rest=False)
     relaxed = static_figures(static_preload(taut), taut)
     solved = static_figures(static_preload(spring), spring)
@@ -73,4 +77,4 @@ def test_the_relaxation_to_its_ending_speed_gives_the_static_equilibrium(spring)
     for name, t in solved["tensioners"].items():
         assert relaxed["tensioners"][name]["force_N"] == pytest.approx(t["force_N"], rel=1e-4)
     for name, force in solved["guide_force_N"].items():
-        assert relaxed["guide_force_N"][name] == pytest.approx(force, rel=1e-4)
+        assert relaxed["guide_force_N"][name] == pytest.approx(force, rel=1e-4, abs=grazing)

@@ -48,9 +48,9 @@ fn impact_speed(memory: &mut f64, rate: f64) -> f64 {
 }
 
 pub(crate) fn tensioners(m: &Model, d: &mut Data) {
-    let law = &m.plunger_contact;
     let l = &m.layout;
     for (t, ten) in m.tensioners.iter().enumerate() {
+        let law = &ten.contact;
         let g = ten.guide;
         let guide = &m.guides[g];
         let pivot = guide.pivot.expect("tensioner guide pivots");

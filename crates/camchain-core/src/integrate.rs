@@ -14,9 +14,9 @@
 //! mode of a chain of equal masses on springs), k_c the larger of the tangent
 //! contact stiffness at the reference depth and the friction anchor's
 //! stiffness (two contact points per link; the Hunt-Crossley damping
-//! k delta^e chi grows from zero with the penetration and is capped at
-//! m / dt_limit, `Model::cap_contact_damping`, so it is left out of the
-//! bound and the default safety leaves room for it, see DEFAULT_SAFETY), m_pin the
+//! k delta^e chi grows from zero with the penetration up to its ceiling,
+//! the peak of an impact of a link's pin mass, `forces::contact`; it is left out
+//! of the bound and the default safety leaves room for it, see DEFAULT_SAFETY), m_pin the
 //! link mass seen at a pin transverse to the link,
 //! 1/m_pin = 1/m + (p/2)^2/I, and for a plunger its springs, oil spring at
 //! the smallest chamber and damper. Velocity Verlet with the damping taken
@@ -48,8 +48,8 @@ use crate::state;
 /// zeta < (1 - a^2) / 2a, a = omega dt / 2 (tw550 link pins at 2.5 us:
 /// a 0.83, zeta_max 0.18, bushing 0.17), and a damped contact makes its link's
 /// top mode grow until the contact opens: tw550's links chatter on the
-/// tensioner arm's shoe (guide contacts damped up to their cap,
-/// `Model::cap_contact_damping`, 354 N s/m) and the plunger's pad, shaken
+/// tensioner arm's shoe (guide contacts damped up to the cap m_pin / dt_limit
+/// of the time, 354 N s/m; now their ceiling, 100, `forces::contact`) and the plunger's pad, shaken
 /// with the arm, loses its force (1000 rpm: in contact 0.93 of the time,
 /// 0.78 of the samples fully, against 1.00 at 0.5 and 0.8; the guide cap cut
 /// to 10 N s/m, inside the bound, holds it on at 1.0; the tooth cap does not).

@@ -87,6 +87,8 @@ pub struct Tensioner {
     pub law: TensionerLawSpec,
     /// The oil chamber of a hydraulic tensioner, compiled (None: spring law).
     pub oil: Option<Hydraulic>,
+    /// The plunger contact law (pad and stroke ends) stopping this plunger's mass.
+    pub contact: ContactLaw,
 }
 
 /// The frozen model. Link parameters are shared by all links (one chain type).
@@ -237,6 +239,7 @@ impl Model {
                 stroke: t.stroke,
                 law: t.law.clone(),
                 oil: t.law.oil(&format!("{name}.law"))?,
+                contact: spec.plunger_contact.clone(),
             });
         }
         if init.plunger_x.len() != tensioners.len() {
@@ -247,9 +250,27 @@ impl Model {
             ));
         }
         all_finite("initial.plunger_x", &init.plunger_x)?;
-        let tooth_contact = spec.tooth_contact.compiled("tooth_contact")?;
-        let guide_contact = spec.guide_contact.compiled("guide_contact")?;
+        // The damping ceiling of each law (forces::contact) is the peak of an
+        // impact of the mass its contacts act on: a link at a pin (guide
+        // contacts at the link ends, rollers; the mass of the step rule's
+        // contact mode, which then decays at zeta_rest), a plunger on its pad
+        // or stops (the arm it meets only lowers the mass). Dt-free: the step
+        // rule counts it, it does not set it.
+        let m_pin = pin_mass(c.link_mass, c.link_inertia, 0.5 * c.pitch);
+        let tooth_contact = spec
+            .tooth_contact
+            .compiled("tooth_contact")?
+            .stopping(m_pin);
+        let guide_contact = spec
+            .guide_contact
+            .compiled("guide_contact")?
+            .stopping(m_pin);
         let plunger_contact = spec.plunger_contact.compiled("plunger_contact")?;
+        for t in tensioners.iter_mut() {
+            t.contact = plunger_contact.clone().stopping(t.mass);
+        }
+        let heaviest = tensioners.iter().map(|t| t.mass).reduce(f64::max);
+        let plunger_contact = plunger_contact.stopping(heaviest.unwrap_or(c.link_mass));
 
         let layout = Layout::new(
             &Counts {
@@ -287,35 +308,17 @@ impl Model {
         })
     }
 
-    /// The largest damping coefficient chi k delta^e of each contact law: the
-    /// mass it acts on (a link at a pin, the lightest plunger) over the step
-    /// rule's stability limit, m / dt_limit, 0.4 of the explicit bound
-    /// 2 m / dt of a damper alone at the default step (safety 0.8; a quarter
-    /// at 0.5; with the link's springs see `DEFAULT_SAFETY`). A contact that
-    /// closed slowly and is then pressed hard (chi = alpha / v_impact grows
-    /// without bound as v_impact -> 0) is held there; an impact of a mass m
-    /// peaks at alpha(r) sqrt(2 X_max k m), X_max = (alpha - ln(1 + alpha)) /
-    /// alpha^2 (linear law), and keeps its restitution while that stays below
-    /// the cap (`camchain.drive.restitution`; the drive compile refuses a
-    /// restitution below it). A contact closed at rest (the
-    /// plunger on its pad from the static pre-load) is damped at the cap all
-    /// run, so there the cap is physics: a tenth of it moves tw550's 6000 rpm
-    /// span RMS by +1.4..2.0 % and its peaks by +2..5 %. Set by `Simulation::new`
-    /// from its step rule (uncapped until then).
-    pub fn cap_contact_damping(&mut self, dt: f64) {
-        let m_pin = self.link_pin_mass();
-        let lightest = self.tensioners.iter().map(|t| t.mass).reduce(f64::min);
-        let m_plunger = lightest.unwrap_or(m_pin);
-        self.tooth_contact.damping_cap = m_pin / dt;
-        self.guide_contact.damping_cap = m_pin / dt;
-        self.plunger_contact.damping_cap = m_plunger / dt;
-    }
-
     /// Mass of a link as seen at a pin, transverse to the link: the lightest
     /// point of the link an element acts on (sets the stable step).
     pub fn link_pin_mass(&self) -> f64 {
-        1.0 / (1.0 / self.link_mass + self.half_pitch * self.half_pitch / self.link_inertia)
+        pin_mass(self.link_mass, self.link_inertia, self.half_pitch)
     }
+}
+
+/// Mass of a rigid link (mass, inertia about its centre) at a pin half a
+/// pitch from its centre, transverse to it: 1/m_pin = 1/m + (p/2)^2/I.
+fn pin_mass(mass: f64, inertia: f64, half_pitch: f64) -> f64 {
+    1.0 / (1.0 / mass + half_pitch * half_pitch / inertia)
 }
 
 fn compile_guide(i: usize, g: &GuideSpec) -> Result<Guide, ModelError> {

@@ -29,9 +29,8 @@ impl Simulation {
     /// at half the step; with stiffer contacts the same; omega_c dt / 2 <=
     /// 0.48 held in every case, 0.52 lost at most 0.4 %). tw550's own step
     /// (2.03 us at 0.8) is below it (2.12 us).
-    pub fn new(mut model: Model, dt: Option<f64>, safety: Option<f64>) -> Simulation {
+    pub fn new(model: Model, dt: Option<f64>, safety: Option<f64>) -> Simulation {
         let rule = step_rule(&model);
-        model.cap_contact_damping(rule.dt_limit);
         let safety = safety.unwrap_or(DEFAULT_SAFETY);
         let (dt, dt_reason) = match dt {
             Some(dt) => (

@@ -4,7 +4,6 @@
 //! at g (sin - mu cos) above it, and a pin joint holds a moment up to
 //! mu T r.
 
-use camchain_core::forces::contact::damping_factor;
 use camchain_core::{Model, Simulation};
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -84,51 +83,20 @@ fn a_link_rebounds_with_the_restitution_at_every_impact_speed() {
     }
 }
 
-/// Smallest restitution the harness delivers: its impact (each of the two
-/// contacts stops half the link's mass) peaks at the damping coefficient
-/// alpha sqrt(2 X_max k M / 2), X_max = (alpha - ln(1 + alpha)) / alpha^2,
-/// which must stay below the cap m_pin / dt_limit (as
-/// `camchain.drive.restitution`, which the drive compile refuses below).
-fn harness_bound(sim: &Simulation) -> f64 {
-    let cap = sim.model.link_pin_mass() / sim.rule.dt_limit;
-    let peak = |r: f64| {
-        let a = damping_factor(r);
-        a * (2.0 * (a - a.ln_1p()) / (a * a) * K * M / 2.0).sqrt()
-    };
-    let (mut lo, mut hi) = (0.1, 1.0);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if peak(mid) > cap {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    hi
-}
-
 #[test]
-fn the_restitution_holds_down_to_the_damping_cap_and_not_below() {
-    let s = under_a_shoe(0.5, 0.1, [0.0, 0.0], -1e-9);
-    let bound = harness_bound(&Simulation::new(
-        Model::from_json(&s.to_string()).unwrap(),
-        None,
-        None,
-    ));
-    // 0.4916 here (cap 354 N s/m). Just above it the rebound is r to the
-    // step's error (1e-7..3e-6 at safety 0.01); below it the cap takes damping
-    // out near the deepest point: r is exceeded by about 9e-4 (r* - r)^2.5 /
-    // 0.0316^2.5, 4e-5 at 0.0116 below, 0.03 at r = 0.3 (0.329).
-    assert!((bound - 0.4916).abs() < 1e-3, "{bound}");
-    for v0 in [0.1, 1.0] {
-        let r = bound + 0.005;
-        let (e, _) = rebound(r, v0, 0.01);
-        assert!((e - r).abs() < 1e-5, "r {r} at {v0} m/s: {e}");
-        let r = bound - 0.0116;
-        let (e, _) = rebound(r, v0, 0.01);
-        assert!(e - r > 2e-5, "r {r} at {v0} m/s: {e}");
-        let (e, _) = rebound(0.3, v0, 0.01);
-        assert!(e > 0.32, "r 0.3 at {v0} m/s: {e}");
+fn a_low_restitution_holds_too() {
+    // The damping ceiling is the peak of an impact of the link's mass at a
+    // pin, m_pin = 0.9016 g (forces::contact); each of the harness's two
+    // contacts stops half the link, 1.1 g, so near its deepest point the
+    // ceiling takes a little damping out: r + 5e-4 at r = 0.8 (point-mass
+    // closed form), 4e-4 at 0.3. (The cap m_pin / dt_limit this replaced,
+    // 354 N s/m, held r only down to 0.4916 here: 0.3 rebounded at 0.329,
+    // 0.1 at 0.293.)
+    for r in [0.3, 0.1] {
+        for v0 in [0.1, 1.0] {
+            let (e, _) = rebound(r, v0, 0.01);
+            assert!(e > r - 1e-5 && e < r + 5e-4, "r {r} at {v0} m/s: {e}");
+        }
     }
 }
 

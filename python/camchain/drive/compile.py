@@ -24,7 +24,6 @@ from camchain.config.drive import (
 from camchain.drive import spec
 from camchain.drive.equilibrium import Rest, rest_note, rest_state, wrap_at_rest
 from camchain.drive.layout import Wrap, assemble, guide_arc, interior_point, pitch_radius
-from camchain.drive.restitution import smallest_restitution
 from camchain.drive.tensioner import law_spec
 
 #: Points of the uniform periodic grid the load tables are resampled to.
@@ -258,41 +257,6 @@ def check_plunger(t: TensionerConfig, x: float, at_rest: bool) -> str:
     return f"tensioner '{t.name}': assembled with the plunger at {x * 1e3:.2f} mm"
 
 
-def contact_laws_in_use(cfg: DriveConfig) -> list[tuple[str, ContactConfig, float, float]]:
-    """Each Hunt-Crossley law the drive uses: its config key, the law, the
-    largest mass one of its contacts stops and the mass of its damping cap
-    (`Model::cap_contact_damping`): a link's whole mass (one contact through
-    its centre) against its mass at a pin; a plunger's against the lightest."""
-    chain = cfg.chain
-    pin_mass = 1 / (1 / chain.link_mass + (chain.pitch / 2) ** 2 / chain.inertia)
-    laws = [("tooth_contact", cfg.tooth_contact, chain.link_mass, pin_mass)]
-    if cfg.guides:
-        laws.append(("guide_contact", cfg.guide_contact, chain.link_mass, pin_mass))
-    if cfg.tensioners:
-        masses = [t.mass for t in cfg.tensioners]
-        key = "plunger_contact" if cfg.plunger_contact is not None else "guide_contact"
-        law = cfg.plunger_contact or cfg.guide_contact
-        laws.append((key, law, max(masses), min(masses)))
-    return [entry for entry in laws if entry[1].law == "hunt_crossley"]
-
-
-def check_restitution(cfg: DriveConfig, dt_limit: float) -> None:
-    """Refuse a restitution below what the law can deliver at this drive's
-    step rule (`camchain.drive.restitution`): the core would cap the damping
-    during the impact itself and rebound faster than asked."""
-    for key, law, mass, cap_mass in contact_laws_in_use(cfg):
-        least = smallest_restitution(law.stiffness, law.exponent, mass, cap_mass / dt_limit)
-        if law.restitution < least:
-            unit = "N/m" if law.exponent == 1 else f"N/m^{law.exponent:g}"
-            raise ConfigError(
-                f"drive.{key}.restitution = {law.restitution:g}: this drive's {key} can "
-                f"deliver restitution >= {math.ceil(least * 1000) / 1000:g} (stiffness "
-                f"{law.stiffness:.4g} {unit}, mass {mass * 1e3:.4g} g, "
-                f"stability limit {dt_limit:.4g} s: lower needs more damping than the step "
-                "allows); raise it, or lower the stiffness"
-            )
-
-
 @dataclass
 class DriveModel:
     """A compiled drive: the typed core spec and what was assembled."""
@@ -384,7 +348,6 @@ def compile_drive(
         initial=initial_spec(wrap),
     )
     sim = Simulation(model_spec.to_json())
-    check_restitution(cfg, sim.dt_limit)
     rest = None
     if at_rest:
         rest = rest_state(sim, cfg)

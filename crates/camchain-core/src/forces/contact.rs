@@ -11,6 +11,25 @@
 //! is Hunt and Crossley's own alpha = 3 (1 - r) / 2, which gives r = 0.83 for
 //! 0.8 and 0.58 for 0.3.
 //!
+//! Damping ceiling: an impact of a mass m is deepest at X_max = (alpha -
+//! ln(1 + alpha)) / alpha^2 (X = k d^(e+1) / ((e+1) m v_impact^2)), and its
+//! coefficient chi k d^e peaks there at alpha sqrt((e+1) X_max m k d^(e-1)),
+//! d its deepest point. A contact's coefficient is held to that value at its
+//! own depth (`damping_ceiling`): an impact of m or less, at any speed and for
+//! any exponent, never reaches it (along the impact chi k d^e grows as d^e,
+//! the ceiling as d^((e-1)/2)), so it rebounds at r; a contact that closed
+//! slowly or at rest (chi -> infinity as v_impact -> 0), e.g. a link on a
+//! guide or a plunger on its pad from the static pre-load, is damped at the
+//! ceiling, a Kelvin-Voigt contact of damping ratio
+//!     zeta_rest = alpha sqrt((e+1) X_max / (4 e))
+//! about its tangent stiffness e k d^(e-1), whatever its depth (0.167 at
+//! r = 0.8, 0.92 at 0.3 for e = 1). m is the mass the law's contacts act on
+//! (`Model::new`: a link at a pin, a plunger); an impact of a larger
+//! effective mass m' meets the ceiling near its deepest point and rebounds a
+//! little faster (linear, r = 0.8: +0.0005 at m' = 1.2 m, +0.014 at 2.4 m,
+//! a whole tw550 link through one contact). The dt-free physics of a
+//! contact at rest, which the step rule counts in its damping.
+//!
 //! Friction: an elastic anchor in the spirit of Cundall and Strack
 //! (Geotechnique 29, 1979, 47-65): the tangential offset u of the two material
 //! points that met, against a spring k_t, up to mu N, beyond which the anchor
@@ -61,10 +80,14 @@ pub struct ContactLaw {
     /// Compiled: the anchor stiffness in use [N/m].
     #[serde(skip)]
     pub anchor_stiffness: f64,
-    /// Set by the simulation: the largest damping coefficient chi k delta^e
-    /// [N s/m] a contact may reach (`Model::cap_contact_damping`).
+    /// Compiled for the mass a contact stops (`stopping`): alpha^2 (e+1) X_max m
+    /// [kg], the ceiling's square over the secant stiffness k d^(e-1) (module text).
     #[serde(skip, default = "unbounded")]
-    pub damping_cap: f64,
+    pub peak_scale: f64,
+    /// Compiled with `peak_scale`: the damping ceiling [N s/m] at
+    /// `REFERENCE_DEPTH` (at every depth for a linear law).
+    #[serde(skip, default = "unbounded")]
+    pub rest_damping: f64,
 }
 
 fn unbounded() -> f64 {
@@ -72,7 +95,7 @@ fn unbounded() -> f64 {
 }
 
 /// Approach speeds below this are taken as this at a contact's onset [m/s]:
-/// only a guard against dividing by zero; at such speeds the damping cap rules.
+/// only a guard against dividing by zero; at such speeds the damping ceiling rules.
 pub const MIN_IMPACT_SPEED: f64 = 1e-9;
 
 /// Hunt-Crossley alpha = chi v_impact giving restitution r in (0, 1]: the
@@ -171,6 +194,32 @@ impl ContactLaw {
         Ok(self)
     }
 
+    /// The law for contacts that stop at most `mass` [kg]: fills the damping
+    /// ceiling (module text; RecurDyn laws have their own damping).
+    pub fn stopping(mut self, mass: f64) -> ContactLaw {
+        if let NormalLaw::HuntCrossley {
+            stiffness,
+            exponent,
+            ..
+        } = self.normal
+        {
+            let a = self.damping_factor;
+            // X_max -> 1/2 as alpha -> 0 (the series, where the difference loses digits).
+            let x_max = if a < 1e-4 {
+                0.5 - a / 3.0
+            } else {
+                (a - a.ln_1p()) / (a * a)
+            };
+            self.peak_scale = a * a * (exponent + 1.0) * x_max * mass;
+            self.rest_damping =
+                (self.peak_scale * stiffness * REFERENCE_DEPTH.powf(exponent - 1.0)).sqrt();
+        } else {
+            // Its own damping law, left out of the step rule as before.
+            self.rest_damping = 0.0;
+        }
+        self
+    }
+
     /// Normal force for penetration `depth` > 0 growing at `rate`, of a contact
     /// that closed at `impact_speed` (>= MIN_IMPACT_SPEED); never negative.
     #[inline(always)]
@@ -182,7 +231,12 @@ impl ContactLaw {
                 ..
             } => {
                 let elastic = stiffness * pow(depth, exponent);
-                let c = (self.damping_factor / impact_speed * elastic).min(self.damping_cap);
+                let ceiling = if exponent == 1.0 {
+                    self.rest_damping
+                } else {
+                    (self.peak_scale * elastic / depth).sqrt()
+                };
+                let c = (self.damping_factor / impact_speed * elastic).min(ceiling);
                 elastic + c * rate
             }
             NormalLaw::RecurDyn {
@@ -247,6 +301,7 @@ impl ContactLaw {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     fn linear(k: f64, restitution: f64) -> ContactLaw {
         ContactLaw {
@@ -260,7 +315,8 @@ mod tests {
             max_depth: 1e-3,
             damping_factor: 0.0,
             anchor_stiffness: 0.0,
-            damping_cap: f64::INFINITY,
+            peak_scale: f64::INFINITY,
+            rest_damping: f64::INFINITY,
         }
         .compiled("c")
         .unwrap()
@@ -319,17 +375,20 @@ mod tests {
     }
 
     #[test]
-    fn damping_never_pulls_and_is_capped() {
-        let mut c = linear(1e8, 0.5);
+    fn damping_never_pulls_and_stops_at_its_ceiling() {
+        let c = linear(1e8, 0.5).stopping(2e-3);
         // Separating fast: elastic + damping would be negative.
         assert_eq!(c.normal_force(1e-6, -10.0, 1.0), 0.0);
         assert!(c.normal_force(1e-6, 1.0, 1.0) > c.normal_force(1e-6, 0.0, 1.0));
-        // A slower impact is damped harder, up to the cap.
-        let chi = damping_factor(0.5);
+        // A slower impact is damped harder, up to the ceiling alpha sqrt(2 X_max k m).
+        let a = damping_factor(0.5);
+        let ceiling = a * (2.0 * (a - a.ln_1p()) / (a * a) * 1e8 * 2e-3).sqrt();
+        assert!((c.rest_damping / ceiling - 1.0).abs() < 1e-12);
         let f = |c: &ContactLaw, v0: f64| c.normal_force(1e-6, 1e-3, v0) - 100.0;
-        assert!((f(&c, 0.1) - chi / 0.1 * 100.0 * 1e-3).abs() < 1e-9);
-        c.damping_cap = 50.0;
-        assert!((f(&c, 1e-3) - 50.0 * 1e-3).abs() < 1e-9);
+        assert!((f(&c, 1.0) - a / 1.0 * 100.0 * 1e-3).abs() < 1e-9);
+        assert!((f(&c, 1e-3) - ceiling * 1e-3).abs() < 1e-9);
+        // No damping, no ceiling: r = 1.
+        assert_eq!(linear(1e8, 1.0).stopping(2e-3).rest_damping, 0.0);
         let r = ContactLaw {
             normal: NormalLaw::RecurDyn {
                 stiffness: 1e8,
@@ -344,6 +403,128 @@ mod tests {
         .unwrap();
         assert_eq!(r.normal_force(1e-6, -1e5, 1.0), 0.0);
         assert!((r.normal_force(1e-6, -1e3, 1.0) - 90.0).abs() < 1e-9);
+    }
+
+    /// A point mass `m` meeting the law at `v0` (no other force): rebound
+    /// speed over v0, by RK4 at 1e-5 of the contact period.
+    fn rebound(law: &ContactLaw, m: f64, v0: f64) -> f64 {
+        let acc = |d: f64, v: f64| -law.normal_force(d, v, v0) / m;
+        // Depth scale of the impact: k d^(e+1) / (e+1) ~ m v0^2 / 2.
+        let d_max = (m * v0 * v0 / law.energy(1.0)).powf(1.0 / (1.0 + law_exponent(law)));
+        let h = 1e-5 * d_max / v0;
+        let (mut d, mut v) = (0.0, v0);
+        while d >= 0.0 {
+            let rk = |d: f64, v: f64| (v, acc(d.max(1e-300), v));
+            let (a1, b1) = rk(d, v);
+            let (a2, b2) = rk(d + 0.5 * h * a1, v + 0.5 * h * b1);
+            let (a3, b3) = rk(d + 0.5 * h * a2, v + 0.5 * h * b2);
+            let (a4, b4) = rk(d + h * a3, v + h * b3);
+            d += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+            v += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+        }
+        -v / v0
+    }
+
+    fn law_exponent(law: &ContactLaw) -> f64 {
+        match law.normal {
+            NormalLaw::HuntCrossley { exponent, .. } => exponent,
+            NormalLaw::RecurDyn { m1, .. } => m1,
+        }
+    }
+
+    fn hertz(restitution: f64) -> ContactLaw {
+        // 1e3 N at 10 um, as the linear law of 1e8 N/m.
+        ContactLaw {
+            normal: NormalLaw::HuntCrossley {
+                stiffness: 1e8 / (10e-6f64).sqrt(),
+                exponent: 1.5,
+                restitution,
+            },
+            ..linear(1.0, 1.0)
+        }
+        .compiled("h")
+        .unwrap()
+    }
+
+    #[test]
+    fn an_impact_of_the_stopped_mass_rebounds_at_r_at_every_speed_and_exponent() {
+        // The ceiling is the peak of an impact of m whose deepest point is
+        // the contact's depth, so no impact of m or less reaches it: r holds
+        // at any r, any speed, linear or Hertz. A heavier mass goes deeper
+        // at a given damping and meets it: it rebounds faster than r.
+        let m = 2.2e-3;
+        for r in [0.1, 0.3, 0.8] {
+            for law in [linear(1e8, r).stopping(m), hertz(r).stopping(m)] {
+                let e = law_exponent(&law);
+                for v0 in [1e-3, 0.1, 10.0] {
+                    for mass in [m, 0.5 * m] {
+                        let got = rebound(&law, mass, v0);
+                        assert!((got - r).abs() < 1e-6, "r {r} e {e} at {v0} m/s: {got}");
+                    }
+                    let heavy = rebound(&law, 2.0 * m, v0);
+                    assert!(heavy > r + 1e-3, "r {r} e {e} at {v0} m/s: {heavy}");
+                }
+            }
+        }
+    }
+
+    /// A mass m pressed onto the law by `force`, the contact closed at rest,
+    /// started `share` of the static depth deeper than it: the damping ratio
+    /// from the decay of its first two depth maxima (log decrement).
+    fn resting_damping_ratio(law: &ContactLaw, m: f64, force: f64, share: f64) -> f64 {
+        let e = law_exponent(law);
+        let d_static = (force / law.energy(1.0) / (e + 1.0)).powf(1.0 / e);
+        let omega = (e * force / d_static / m).sqrt();
+        let h = 2.0 * PI / omega * 1e-5;
+        let acc = |d: f64, v: f64| (force - law.normal_force(d, v, MIN_IMPACT_SPEED)) / m;
+        let (mut d, mut v) = (d_static * (1.0 + share), 0.0);
+        let mut peaks = Vec::new();
+        let mut last = (d, v);
+        while peaks.len() < 2 {
+            let rk = |d: f64, v: f64| (v, acc(d, v));
+            let (a1, b1) = rk(d, v);
+            let (a2, b2) = rk(d + 0.5 * h * a1, v + 0.5 * h * b1);
+            let (a3, b3) = rk(d + 0.5 * h * a2, v + 0.5 * h * b2);
+            let (a4, b4) = rk(d + h * a3, v + h * b3);
+            d += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+            v += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+            if last.1 > 0.0 && v <= 0.0 {
+                peaks.push(last.0.max(d) - d_static);
+            }
+            last = (d, v);
+        }
+        let delta = (peaks[0] / peaks[1]).ln();
+        delta / (4.0 * PI * PI + delta * delta).sqrt()
+    }
+
+    #[test]
+    fn a_mass_resting_on_the_contact_decays_at_the_rest_damping_ratio() {
+        // zeta_rest = alpha sqrt((e+1) X_max / (4 e)), whatever the depth:
+        // 0.167 at r = 0.8 and 0.916 at 0.3 (linear; underdamped decay is
+        // measured, so r = 0.3 only for its ceiling value).
+        let m = 2.2e-3;
+        let zeta = |r: f64, e: f64| {
+            let a = damping_factor(r);
+            a * ((e + 1.0) * (a - a.ln_1p()) / (a * a) / (4.0 * e)).sqrt()
+        };
+        assert!((zeta(0.8, 1.0) - 0.1674).abs() < 1e-4);
+        assert!((zeta(0.3, 1.0) - 0.9163).abs() < 1e-4);
+        for r in [0.5, 0.8, 0.95] {
+            let lin = linear(1e8, r).stopping(m);
+            for force in [1.0, 100.0] {
+                let got = resting_damping_ratio(&lin, m, force, 0.5);
+                assert!(
+                    (got / zeta(r, 1.0) - 1.0).abs() < 1e-4,
+                    "r {r}, {force} N: {got}"
+                );
+                // Hertz: about its tangent stiffness, small motion.
+                let got = resting_damping_ratio(&hertz(r).stopping(m), m, force, 1e-3);
+                assert!(
+                    (got / zeta(r, 1.5) - 1.0).abs() < 2e-3,
+                    "r {r}, {force} N: {got}"
+                );
+            }
+        }
     }
 
     #[test]
