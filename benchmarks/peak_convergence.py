@@ -9,7 +9,7 @@ interval). For each step safety: per-span RMS tension and the converging peak
 figure (mean of per-revolution maxima) as ensemble mean and standard error;
 then, for every pair of safeties whose steps halve (and against the finest
 step; the pairs go by the step taken, as the rule's contact resolution caps
-a safety's step: on tw550 every safety above 0.834 runs at 2.0 us), the
+a safety's step: on tw550 every safety above 0.93 runs at 2.0 us), the
 change with its 95 % confidence interval (paired by run: run k of every
 ensemble has the same crank speed) and the equivalence verdict against
 the tolerances of the replicate test (camchain.drive.statistics.equivalence;

@@ -64,11 +64,15 @@ def test_the_relaxation_to_its_ending_speed_gives_the_static_equilibrium(spring)
     # Frictionless (assembly::relax), the relaxation ends when the fastest
     # link is slower than RELAX_SPEED_TOL: its state is the static solve's
     # to 1e-4 of every span tension, plunger and guide force (measured 1e-6
-    # here; 1e-4 m/s leaves 2.2e-3), or to the damping the relaxation leaves
-    # on the links a guide carries, m rate speed each: the tight guide's
-    # 0.15 N (a grazing link or two) is off by 1.9e-5 N since contacts at
-    # rest are damped at their ceiling, not at m_pin / dt_limit (1e-5 before).
-    grazing = 2 * spring.config.chain.link_mass * TOL
+    # here; 1e-4 m/s leaves 2.2e-3), or to the damping the ending speed
+    # leaves on the contacts of the links a guide carries (two): the
+    # relaxation's m rate speed and the contact's own damping at rest, its
+    # ceiling (forces::contact: 100.5 N s/m for tw550's guide law on a pin),
+    # times the speed, 2.0e-3 N. The tight guide's 0.15 N (a grazing link)
+    # is 1.9e-5..4.7e-5 N off since contacts at rest are damped at their
+    # ceiling, not at m_pin / dt_limit (354 N s/m: 1e-5 relative before).
+    rest_damping = 100.5
+    grazing = 2 * (spring.config.chain.link_mass * RELAX_RATE + rest_damping) * RELAX_SPEED_TOL
     taut = compile_drive(spring.config, at_rest=False)
     relaxed = static_figures(static_preload(taut), taut)
     solved = static_figures(static_preload(spring), spring)

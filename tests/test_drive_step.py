@@ -27,8 +27,12 @@ def test_regression_step_rule_includes_damping_so_a_stiff_plunger_damper_runs():
 def test_the_core_default_step_is_the_config_default():
     # The default stands twice: integrate.rs DEFAULT_SAFETY (a Simulation
     # made without a safety: the static solve's) and run.step_safety (the
-    # runs'). Moved together (0.5 -> 0.8); this keeps them together.
-    spec = compile_drive(load_drive(tw550_drive_data()), at_rest=False).spec_json()
+    # runs'). Moved together (0.5 -> 0.8 -> 1.0); this keeps them together.
+    # Bushings of 2e8 N/m: the stability limit sets the step, not the contact
+    # resolution (which sets tw550's).
+    data = tw550_drive_data()
+    data["chain"]["bushing"]["stiffness"] = "2e8 N/m"
+    spec = compile_drive(load_drive(data), at_rest=False).spec_json()
     given = Simulation(spec, None, RunConfig().step_safety)
     assert Simulation(spec).dt == given.dt
     assert given.dt == pytest.approx(RunConfig().step_safety * given.dt_limit, rel=1e-12)
@@ -50,8 +54,8 @@ def test_regression_the_run_names_the_rule_that_set_its_step():
     # attrs["dt_rule"] (the summary, the sweep's table) said "user step" of
     # every run that took the rule, and never which bound of the rule it was.
     for stiffness, rule in (
-        ("5e7 N/m", "0.8 x stability limit"),
-        ("1e7 N/m", "contact resolution"),
+        ("2e8 N/m", "1 x stability limit"),
+        ("5e7 N/m", "contact resolution"),
     ):
         data = tw550_drive_data()
         data["chain"]["bushing"]["stiffness"] = stiffness

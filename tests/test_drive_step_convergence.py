@@ -20,14 +20,15 @@ The study behind the default: benchmarks/peak_convergence.py (integrate.rs
 DEFAULT_SAFETY says what it found).
 
 The hydraulic tensioner is held too, at 6000 rpm (the same runs) and at 1000
-rpm, where a too-large step once lifted the plunger off its pad (safety 1.0:
-in contact 0.94 of the time, 0.80 of the samples in full contact, against
-1.00 at 0.5): the time share in contact and the share of samples in full
-contact within 1 % (test_hydraulic_tensioner requires >= 99 %, so a 1 % loss
-is the whole margin), the mean plunger force within 1 % (a mean load, like
+rpm, where a too-large step once lifted the plunger off its pad (2.5 us with
+contact damping capped at m / dt_limit: in contact 0.94 of the time, 0.80 of
+the samples in full contact, against 1.00 at 1.27 us): the time share in
+contact and the share of samples in full contact within 1 %
+(test_hydraulic_tensioner requires >= 99 %, so a 1 % loss is the whole
+margin), the mean plunger force within 1 % (a mean load, like
 the RMS), the plunger travel peak to peak within 10 % (the extreme of a run,
-scattering by a few % from run to run; 10 % of the 0.2 mm at 1000 rpm is
-0.02 mm, against a 12 mm stroke and the 0.5 mm test_hydraulic_tensioner
+scattering by a few % from run to run; 10 % of the 0.1 mm at 1000 rpm is
+0.01 mm, against a 12 mm stroke and the 0.5 mm test_hydraulic_tensioner
 allows at 6000 rpm).
 """
 
@@ -100,17 +101,21 @@ def tw550_model():
     return compile_engine_drive(compile_engine(parse_config(text, "tw550"), None, "tw550"))
 
 
+def _default_and_half(model, **ensemble):
+    """The ensemble at the rule's default step and at half of that step (the
+    rule's half safety would be fitted to the sample interval differently)."""
+    coarse = _ensemble(model, None, **ensemble)
+    return coarse, _ensemble(model, None, dt=coarse[1] / 2, **ensemble)
+
+
 @pytest.fixture(scope="module")
 def tw550_ensembles(tw550_model):
-    default = tw550_model.config.run.step_safety
-    return _ensemble(tw550_model, default), _ensemble(tw550_model, default / 2)
+    return _default_and_half(tw550_model)
 
 
 @pytest.fixture(scope="module")
 def slow_ensembles(tw550_model):
-    default = tw550_model.config.run.step_safety
-    slow = {"rpm": SLOW_RPM, "runs": SLOW_RUNS, "revs": SLOW_REVS}
-    return _ensemble(tw550_model, default, **slow), _ensemble(tw550_model, default / 2, **slow)
+    return _default_and_half(tw550_model, rpm=SLOW_RPM, runs=SLOW_RUNS, revs=SLOW_REVS)
 
 
 def test_default_step_gives_the_span_rms_and_peak_figures_of_half_the_step(tw550_ensembles):
@@ -142,16 +147,16 @@ def soft_bushing_ensembles():
     data = tw550_drive_data()
     data["chain"]["bushing"]["stiffness"] = "1e7 N/m"
     model = compile_drive(load_drive(data, "tw550 drive on soft bushings"))
-    slow = {"rpm": RPM, "runs": 6, "revs": 4}
-    coarse = _ensemble(model, None, **slow)
-    return coarse, _ensemble(model, None, dt=coarse[1] / 2, **slow)
+    return _default_and_half(model, rpm=RPM, runs=6, revs=4)
 
 
 def test_the_rule_step_keeps_the_plunger_on_its_pad_on_soft_bushings(soft_bushing_ensembles):
-    # The pad's figures only: this drive's tight-span peak at the resolution
-    # step (2.0 us) is still 2.2 % (CI 1.8..2.7 %) below half of it (12 x 4
-    # turns), past the 2 % tw550 meets at the same step; the travel p-p
-    # needs more runs than this test spends. Both are open (lead's note).
+    # The pad's figures only: the peaks' and the travel's intervals need
+    # more runs than this test spends (6 x 4 turns at the resolution step,
+    # 2.0 us: tight-span peak +0.94 %, CI +0.38..+1.50 %, inlet -0.05 %, CI
+    # +-2.7 %; travel +1.0 %, CI +-7.5 %). With contact damping capped at
+    # m / dt_limit the tight-span peak was 2.2 % (CI 1.8..2.7 %) below half
+    # the step (12 x 4 turns).
     (coarse, dt), (fine, dt_fine) = soft_bushing_ensembles
     assert dt_fine == pytest.approx(dt / 2)
     pad = ("contact_fraction", "samples_in_full_contact", "force_mean_N")

@@ -7,17 +7,16 @@
 //!
 //! Step rule: for each stiff element, an oscillator of stiffness k, damping
 //! c and mass m:
-//!     links:    k = 4 k_b + 2 k_c,           c = 4 c_b,  m = m_pin
-//!     plungers: k = k_c + k_s + K A^2/V_min, c = c_pl,   m = m_pl
+//!     links:    k = 4 k_b + 2 k_c,           c = 4 c_b + 2 c_c,  m = m_pin
+//!     plungers: k = k_c + k_s + K A^2/V_min, c = c_pl + c_c,     m = m_pl
 //!     links turning on pin friction anchors: k = 4 k_b r_pin^2, m = I
 //! where k_b, c_b are the bushing stiffness and damping (4 k/m is the top
 //! mode of a chain of equal masses on springs), k_c the larger of the tangent
 //! contact stiffness at the reference depth and the friction anchor's
-//! stiffness (two contact points per link; the Hunt-Crossley damping
-//! k delta^e chi grows from zero with the penetration up to its ceiling,
-//! the peak of an impact of a link's pin mass, `forces::contact`; it is left out
-//! of the bound and the default safety leaves room for it, see DEFAULT_SAFETY), m_pin the
-//! link mass seen at a pin transverse to the link,
+//! stiffness and c_c the contact's damping ceiling there (two contact points
+//! per link; a contact at rest, or one pressed after it closed slowly, is
+//! damped at its ceiling, `forces::contact`: tw550 links 100 N s/m each, the
+//! pad 389), m_pin the link mass seen at a pin transverse to the link,
 //! 1/m_pin = 1/m + (p/2)^2/I, and for a plunger its springs, oil spring at
 //! the smallest chamber and damper. Velocity Verlet with the damping taken
 //! at the half-step velocity is stable for
@@ -27,6 +26,7 @@
 //! and never above dt_resolve = 1 / omega_c, omega_c^2 = 2 k_c / m_pin: the
 //! link pin on its two contacts alone, resolved in 2 pi steps per period
 //! whatever the bushing (`Simulation::new` says why).
+//! RecurDyn laws' damping is left out (their own law, not a ceiling).
 //! Guides are left out of the bound: their contacts share the load of many
 //! links, which move with them. The guide contact law counts only in a drive
 //! with guides.
@@ -42,37 +42,25 @@ use crate::joints::bushings;
 use crate::model::{Model, SprocketMotion, DIVERGED_STRETCH_PER_PITCH};
 use crate::state;
 
-/// Fraction of the stability limit used by default. The limit (the step
-/// rule above) counts the bushing damping, not the contact damping, so at
-/// safety 1.0 the bushing uses up velocity Verlet's damped bound
-/// zeta < (1 - a^2) / 2a, a = omega dt / 2 (tw550 link pins at 2.5 us:
-/// a 0.83, zeta_max 0.18, bushing 0.17), and a damped contact makes its link's
-/// top mode grow until the contact opens: tw550's links chatter on the
-/// tensioner arm's shoe (guide contacts damped up to the cap m_pin / dt_limit
-/// of the time, 354 N s/m; now their ceiling, 100, `forces::contact`) and the plunger's pad, shaken
-/// with the arm, loses its force (1000 rpm: in contact 0.93 of the time,
-/// 0.78 of the samples fully, against 1.00 at 0.5 and 0.8; the guide cap cut
-/// to 10 N s/m, inside the bound, holds it on at 1.0; the tooth cap does not).
-/// At 0.8 (tw550: 2.0 us after fitting to the sample interval, a 0.67,
-/// zeta_max 0.42) the bound leaves 300 N s/m per link above the bushing,
-/// room for two impacts at their peak damping alpha(r) sqrt(k m) (112 N s/m
-/// each at r = 0.8; 0.9 leaves 166, and there at 6000 rpm 0.997 of the
-/// samples keep the plunger fully on its pad, 0.955 at 1.0). Paired
-/// ensembles of tw550 at 0.8 against 0.4 (tests/test_drive_step_convergence.py:
-/// 12 x 8 turns at 6000 rpm, 6 x 3 at 1000 rpm; 95 % intervals): span RMS within +0.24 %,
-/// per-turn peaks within +0.94 % (inlet; crank -0.85..+0.35 %), plunger in
-/// contact 1.00 at both, mean plunger force within 0.56 %, travel p-p within
-/// 7.9 % (a run's extreme). Earlier (friction sticking, safety 0.5 default)
-/// 1.0 kept the span figures within 0.4 % / 0.75 % of 0.25: the span figures
-/// do not see the chatter, the plunger does. Runs stay stable to 1.2x.
-/// The damping room above does not tell every drive (review3 F2: bushings of
-/// 5e6 N/m at 0.8 have 246 N s/m and lose the pad, tw550 at 0.9 has 166 and
-/// holds it); the contact's own period does, so whatever the safety the
-/// rule's step stays below `StepRule::dt_resolve` (`Simulation::new`). The
-/// figures above at 0.9, 1.0 and 1.2 were that share of the limit, before the
-/// bound: tw550 now takes 2.12 us (0.83) for any safety above it, so only a
-/// given `dt` repeats them.
-pub const DEFAULT_SAFETY: f64 = 0.8;
+/// Fraction of the stability limit used by default: all of it, as the limit
+/// (the step rule above) now counts every damping a link or plunger can
+/// carry, the contacts' ceiling beside the bushings' (tw550 link pins:
+/// 2.16 us, 2.54 without the contacts). Before (0.8), contact damping was
+/// capped at m / dt_limit, left out of the bound, and at 1.0 contacts at the
+/// cap pushed the links' top mode past velocity Verlet's damped bound: the
+/// links on the tensioner arm's shoe chattered and the plunger's pad, damped
+/// at 5900 N s/m, lost its force (1000 rpm: 0.80 of the samples in full
+/// contact). With the ceiling (100 N s/m per link contact, 389 on the pad)
+/// that is gone at the limit itself, also where review3 F1 lost the pad
+/// (bushings 1e7 N/m, contacts 2e8 N/m: 1.0000 at 2.55 / 1.77 us). On tw550
+/// the rule's step is its contact resolution (`StepRule::dt_resolve`,
+/// 2.12 us), 2.0 us after fitting to the 20 us sample interval, the step of
+/// 0.8 before. Paired ensembles of tw550 at the default against half its step
+/// (tests/test_drive_step_convergence.py: 12 x 8 turns at 6000 rpm, 6 x 3 at
+/// 1000 rpm; 95 % intervals): span RMS within -0.39..+0.23 %, per-turn peaks
+/// within -1.14..+0.24 %, plunger in full contact 1.0000 at both, mean
+/// plunger force within 0.44 %, travel p-p within 7.1 % (a run's extreme).
+pub const DEFAULT_SAFETY: f64 = 1.0;
 
 /// The step the solver uses and why.
 #[derive(Clone, Debug)]
@@ -104,14 +92,16 @@ pub fn step_rule(m: &Model) -> StepRule {
     // A stuck friction anchor acts across the normal: the stiffer of the two.
     let stiffest = |c: &ContactLaw| c.linear_stiffness().max(c.anchor_stiffness);
     let mut kc = stiffest(&m.tooth_contact);
+    let mut cc = m.tooth_contact.rest_damping;
     if !m.guides.is_empty() {
         kc = kc.max(stiffest(&m.guide_contact));
+        cc = cc.max(m.guide_contact.rest_damping);
     }
     let mp = m.link_pin_mass();
-    let (mut dt_limit, mut omega_max) = stable_step(4.0 * kb + 2.0 * kc, 4.0 * cb, mp);
+    let (mut dt_limit, mut omega_max) = stable_step(4.0 * kb + 2.0 * kc, 4.0 * cb + 2.0 * cc, mp);
     let mut limiting = format!(
         "link pins: (4 k_bushing + 2 k_contact) / m_pin = (4 * {kb:.3e} + 2 * {kc:.3e}) N/m / \
-         {mp:.3e} kg, damping 4 c_bushing = 4 * {cb:.3e} N s/m"
+         {mp:.3e} kg, damping 4 c_bushing + 2 c_contact = 4 * {cb:.3e} + 2 * {cc:.3e} N s/m"
     );
     if m.bushing.pin_friction > 0.0 {
         // Link rotation on the pin friction anchors (top mode: 4 k / I).
@@ -126,17 +116,16 @@ pub fn step_rule(m: &Model) -> StepRule {
             );
         }
     }
-    let kp = m.plunger_contact.linear_stiffness();
     for t in &m.tensioners {
         let k_oil = t.oil.map_or(0.0, |o| o.oil_stiffness(0.0));
-        let k = kp + t.law.spring_rate() + k_oil;
-        let c = t.law.springs_and_damping().1;
+        let k = t.contact.linear_stiffness() + t.law.spring_rate() + k_oil;
+        let c = t.law.springs_and_damping().1 + t.contact.rest_damping;
         let (dt, omega) = stable_step(k, c, t.mass);
         if dt < dt_limit {
             (dt_limit, omega_max) = (dt, omega);
             limiting = format!(
                 "tensioner '{}' plunger on its pad: k {k:.3e} N/m (contact, springs, oil), \
-                 damping {c:.3e} N s/m, mass {:.3e} kg",
+                 damping {c:.3e} N s/m (plunger, contact), mass {:.3e} kg",
                 t.name, t.mass
             );
         }

@@ -23,12 +23,14 @@ impl Simulation {
     /// DEFAULT_SAFETY) times the stability limit of the step rule, but no
     /// longer than the rule's contact resolution `dt_resolve`: where the
     /// bushings are soft against the contacts the stability limit allows
-    /// fewer than 2 pi steps per contact period, and the tensioner's pad
-    /// contact then chatters at the mesh rate (review3 F1: tw550 with 1e7 or
-    /// 5e6 N/m bushings at 0.8, 2-3 % of the samples off the pad against none
-    /// at half the step; with stiffer contacts the same; omega_c dt / 2 <=
-    /// 0.48 held in every case, 0.52 lost at most 0.4 %). tw550's own step
-    /// (2.03 us at 0.8) is below it (2.12 us).
+    /// fewer than 2 pi steps per contact period. With contact damping capped
+    /// at m / dt_limit the tensioner's pad then chattered at the mesh rate
+    /// (review3 F1: tw550 on 1e7 N/m bushings at 2.5 us, 3 % of the samples
+    /// off the pad); with the damping ceiling it holds at the limit (2.55 us),
+    /// but the per-turn peaks are 2 % high there (tw550 on 2e8 N/m contacts
+    /// at its limit 1.77 us, omega_c dt / 2 = 0.59: tight span +1.85 %, crank
+    /// +2.04 % against half the step; at the resolution step +0.80 %, +0.77 %;
+    /// 6 x 4 turns). tw550's own limit (2.16 us) is above it (2.12 us).
     pub fn new(model: Model, dt: Option<f64>, safety: Option<f64>) -> Simulation {
         let rule = step_rule(&model);
         let safety = safety.unwrap_or(DEFAULT_SAFETY);

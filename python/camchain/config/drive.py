@@ -428,7 +428,7 @@ class RunConfig(StrictModel):
     dt: Annotated[Time, Field(gt=0)] | None = None
     #: Fraction of the stability limit (camchain-core integrate::DEFAULT_SAFETY,
     #: chosen by ensemble study; tests/test_drive_step_convergence.py holds it).
-    step_safety: float = Field(0.8, gt=0, le=1.0)
+    step_safety: float = Field(1.0, gt=0, le=1.0)
     #: Start-up: the crank speeds up from rest over this time (the run starts
     #: from the static pre-load at rest instead of at belt speed).
     ramp_time: Time | None = Field(None, gt=0)

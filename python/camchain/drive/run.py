@@ -128,8 +128,9 @@ def simulate(
     pressure over the first milliseconds (the plunger moves about 0.3 mm), so
     the first turns are not yet the running state: record after settling.
 
-    Step: `dt` if given, else `safety` (default ``run.step_safety`` = 0.8)
-    times the stability limit 2 / omega_max of velocity Verlet, with
+    Step: `dt` if given, else `safety` (default ``run.step_safety`` = 1.0)
+    times the stability limit of velocity Verlet, 2 / omega_max less with
+    damping (the bushings' and the contacts' ceiling), with
     omega_max^2 = (4 k_bushing + 2 k_contact) / m_pin from the stiffest
     elements (m_pin: link mass seen at a pin, 1/m_pin = 1/m + (p/2)^2 / I),
     but never above 1 / omega_c, omega_c^2 = 2 k_contact / m_pin (a pin on its
