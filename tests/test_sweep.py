@@ -236,3 +236,35 @@ def test_each_case_keeps_the_step_its_own_rule_took(tmp_path, capsys):
         rows = list(csv.DictReader(f))
     assert [float(r["time_step [s]"]) for r in rows] == list(steps)
     assert all(r["time_step_rule"] for r in rows) and np.all(np.isfinite(steps))
+
+
+def test_regression_a_sweep_written_before_the_per_case_step_resumes_with_each_step(
+    tmp_path, capsys
+):
+    # Bug: a sweep whose cases were written before `time_step` and
+    # `time_step_rule` existed resumed into a result with NaN steps and blank
+    # rules, though every case file holds its step and rule (attrs dt and
+    # dt_rule).
+    import json
+
+    import xarray as xr
+
+    from camchain.drive.results import load, save
+
+    out = tmp_path / "out"
+    engine = write_tiny_engine(tmp_path)
+    args = ["sweep", str(engine), "--vary", "drive.chain.bushing.stiffness=5e7,4e8 N/m"]
+    args += ["--workers", "1", "--out", str(out)]
+    assert main(args) == 0
+    case = load(out / "cases" / "case0000.nc")
+    save(case.drop_vars("time_step"), out / "cases" / "case0000.nc")
+    row_path = out / "cases" / "case0000.json"
+    row = json.loads(row_path.read_text())
+    del row["time_step_rule"]
+    row_path.write_text(json.dumps(row))
+    assert main(args) == 0
+    capsys.readouterr()
+    ds = xr.load_dataset(out / "result" / "sweep.nc")
+    assert ds["time_step"].values.ravel()[0] == case.attrs["dt"]
+    assert ds["time_step_rule"].values.ravel()[0] == case.attrs["dt_rule"]
+    assert ds["time_step"].attrs["units"] == "s"

@@ -98,6 +98,11 @@ def _var(dims, data, units: str, long_name: str) -> xr.Variable:
     )
 
 
+def step_variable(dt: float) -> xr.Variable:
+    """A case's integration step (its run's attrs["dt"])."""
+    return _var((), dt, "s", "integration step taken")
+
+
 def span_gauges(ds: xr.Dataset, model) -> dict[str, tuple[float, float]]:
     """A strain-gauge point in the middle of each span (between two sprockets),
     taken from the first sample."""
@@ -188,7 +193,7 @@ def reduce_run(ds: xr.Dataset, model, static: xr.Dataset, max_order: float = MAX
     }
     data = {
         # Per case: a swept stiffness, damping or mass moves the step rule's step.
-        "time_step": _var((), ds.attrs["dt"], "s", "integration step taken"),
+        "time_step": step_variable(ds.attrs["dt"]),
         "tension_peak": _var(
             ("region",),
             [stats[f"tension_peak_{r}"] for r in names],

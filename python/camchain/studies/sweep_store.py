@@ -25,7 +25,7 @@ import numpy as np
 import xarray as xr
 
 from camchain.config.base import ConfigError
-from camchain.studies.sweep_case import CaseOutcome
+from camchain.studies.sweep_case import CaseOutcome, step_variable
 from camchain.studies.sweep_grid import Grid
 
 
@@ -160,13 +160,16 @@ def combine(grid: Grid, rows: dict[int, dict], load_case) -> xr.Dataset:
     data = {
         "status": column("status", "missing"),
         "error": column("error", ""),
-        # Why each case took its step (`time_step`): the rule's bound or the user's.
-        "time_step_rule": column("time_step_rule", ""),
     }
+    # Why each case took its step (`time_step`): the rule's bound or the user's.
+    rule = np.full(n, "", dtype=object)
     if ok:
         parts = []
         for i in ok:
             ds = load_case(i)
+            rule[i] = ds.attrs.get("dt_rule", "")
+            if "time_step" not in ds:  # a case written before the step was kept per case
+                ds["time_step"] = step_variable(ds.attrs.get("dt", np.nan))
             parts.append(ds.drop_vars([v for v in ds.variables if "time" in ds[v].dims]))
         stacked = xr.concat(parts, dim="case", join="outer", combine_attrs="override")
         # The outer join sorts labels; keep them in the order the chain meets them.
@@ -182,4 +185,5 @@ def combine(grid: Grid, rows: dict[int, dict], load_case) -> xr.Dataset:
         for name, coord in stacked.coords.items():
             if "case" not in coord.dims:
                 coords[name] = coord.variable
+    data["time_step_rule"] = xr.Variable(dims, rule.reshape(shape).astype(str))
     return xr.Dataset(data, coords=coords)
