@@ -267,6 +267,7 @@ CASES = [
     sim("drive", "sprockets[0].teeth", 3, ["teeth"]),
     sim("drive", "sprockets[0].teeth", 1000, ["teeth"]),
     sim("drive", "sprockets[1].backlash", "-0.01 mm", ["backlash"]),
+    sim("drive", "sprockets[1].backlash", "2 mm", ["backlash", "root_depth"]),
     sim("drive", "sprockets[1].inertia", DELETE, ["inertia"]),
     sim("drive", "sprockets[1].driver", True, ["driver"]),
     sim("drive", "sprockets[1].centre", ["nan mm", "244 mm"], ["centre"]),

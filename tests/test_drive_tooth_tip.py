@@ -54,9 +54,11 @@ def deepest_tooth_corner_in_a_plate(spec: dict, sim) -> float:
         z = sp["teeth"]
         radius = p / (2 * np.sin(np.pi / z))
         sb, cb = np.sin(alpha - np.pi / z), np.cos(alpha - np.pi / z)
-        # The tooth frame's behind tip corner (u radial, w along the travel).
-        u = radius - sp["backlash"] * sb - sp["tip_depth"]
-        w = sp["backlash"] * cb - sp["tip_depth"] * sb / cb
+        # The tooth frame's behind tip corner (u radial, w along the travel):
+        # t0 along the flank, where it meets the land or the other flank.
+        t0 = max(sp["tip_depth"] / cb, sp["backlash"] * cb / sb)
+        u = radius - sp["backlash"] * sb - t0 * cb
+        w = sp["backlash"] * cb - t0 * sb
         angle = q[names.index(f"sprocket_angle[{k}]")] + np.arange(z) * 2 * np.pi / z
         eu = np.stack([np.cos(angle), np.sin(angle)], 1)
         ew = sense * np.stack([-eu[:, 1], eu[:, 0]], 1)

@@ -507,6 +507,16 @@ class DriveConfig(StrictModel):
                         f"{math.degrees(0.05):.1f} deg: teeth >= "
                         f"{math.ceil(math.pi / (self.chain.flank_angle - 0.05))})"
                     )
+                # The backlash moves the flanks apart from the tooth's centre
+                # line: they meet b / tan(half) along the flank (the core's
+                # ToothShape), which must lie above the root.
+                most = s.root_depth * math.tan(half) / math.cos(half)
+                if s.backlash >= most:
+                    raise ValueError(
+                        f"sprocket '{s.name}': backlash = {s.backlash * 1e3:g} mm leaves no "
+                        f"flank above root_depth = {s.root_depth * 1e3:g} mm (the flanks "
+                        f"meet below the root): allowed < {most * 1e3:.4g} mm"
+                    )
         return self
 
     @property

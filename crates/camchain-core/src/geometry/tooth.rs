@@ -135,12 +135,23 @@ impl ToothShape {
                 }
                 let (sb, cb) = beta.sin_cos();
                 let normal = [sb, -cb];
+                // The flank ends at the land, or where it meets the other
+                // flank (w = 0) if the backlash makes them cross first: a
+                // pointed tooth, its tip corners its point.
+                let (t0, t1) = ((tip_depth / cb).max(backlash * cb / sb), root_depth / cb);
+                if t0 >= t1 {
+                    return Err(format!(
+                        "backlash = {backlash} m: the flanks of a {teeth}-tooth sprocket \
+                         (tooth half-angle {:.1} deg) meet below its root_depth = {root_depth} m",
+                        beta.to_degrees()
+                    ));
+                }
                 let behind = Edge {
                     origin: [pitch_radius - backlash * normal[0], -backlash * normal[1]],
                     dir: [-cb, -sb],
                     normal,
-                    t0: tip_depth / cb,
-                    t1: root_depth / cb,
+                    t0,
+                    t1,
                 };
                 let corner = behind.at(behind.t0);
                 let tip = Edge {
@@ -452,6 +463,44 @@ mod tests {
         let n = edge_edge(&sunk, &behind, 1e-3, &mut out);
         assert!(n > 0);
         assert!((out[0].depth - 5e-6).abs() < 1e-10);
+    }
+
+    #[test]
+    fn regression_a_pointed_tooth_has_its_corners_where_its_flanks_meet() {
+        // Bug: with a backlash above tip_depth tan(beta) / cos(beta) (7 teeth:
+        // 45 um) the backlash-shifted flanks cross below the land, yet the tip
+        // corners stayed where each flank meets the land, each beyond the
+        // other flank: outside the tooth. The far tip corner, tested against
+        // the seated link's plate since 0d13cff, lay 29 um inside it (60 um).
+        // Now a pointed tooth's corners are its point; every corner lies in
+        // (or on) every line of the tooth.
+        let shape = silent_link();
+        let p = 6.35e-3;
+        for (z, backlash) in [(7, 60e-6), (7, 20e-6), (18, 0.3e-3), (18, 20e-6)] {
+            let r = p / (2.0 * (PI / z as f64).sin());
+            let tooth = ToothShape::new(&shape, r, z, 0.6e-3, 3.0e-3, backlash).unwrap();
+            let ToothShape::Silent { behind, ahead, tip } = tooth else {
+                unreachable!()
+            };
+            let corners = [behind.at(behind.t0), ahead.at(ahead.t0)];
+            for c in corners {
+                for e in [&behind, &ahead, &tip] {
+                    let out = dot(sub(c, e.origin), e.normal);
+                    assert!(out < 1e-15, "z={z} backlash={backlash}: {out}");
+                }
+            }
+            assert!(tip.t1 >= 0.0 && behind.t0 < behind.t1, "z={z}");
+            assert_eq!(tip.at(tip.t1), corners[1], "z={z}");
+        }
+    }
+
+    #[test]
+    fn a_backlash_that_leaves_no_flank_is_an_error() {
+        // Flanks that meet below the root leave no tooth.
+        let shape = silent_link();
+        let r = 6.35e-3 / (2.0 * (PI / 7.0).sin());
+        let err = ToothShape::new(&shape, r, 7, 0.6e-3, 3.0e-3, 0.3e-3).unwrap_err();
+        assert!(err.contains("backlash"), "{err}");
     }
 
     #[test]
