@@ -113,7 +113,6 @@ pub struct Model {
     pub gravity: [f64; 2],
     pub tooth_contact: ContactLaw,
     pub guide_contact: ContactLaw,
-    pub plunger_contact: ContactLaw,
     pub initial: InitialSpec,
     /// Where each element's states sit in `Data::q`, `v`, `f`.
     pub layout: Layout,
@@ -215,6 +214,8 @@ impl Model {
             ));
         }
         all_finite("initial.guide_angle", &init.guide_angle)?;
+        // Each plunger's pad and stops: the plunger law stopping its mass.
+        let plunger_contact = spec.plunger_contact.compiled("plunger_contact")?;
         let mut tensioners = Vec::new();
         for (i, t) in spec.tensioners.iter().enumerate() {
             if t.guide >= guides.len() || guides[t.guide].pivot.is_none() {
@@ -239,7 +240,7 @@ impl Model {
                 stroke: t.stroke,
                 law: t.law.clone(),
                 oil: t.law.oil(&format!("{name}.law"))?,
-                contact: spec.plunger_contact.clone(),
+                contact: plunger_contact.clone().stopping(t.mass),
             });
         }
         if init.plunger_x.len() != tensioners.len() {
@@ -265,12 +266,6 @@ impl Model {
             .guide_contact
             .compiled("guide_contact")?
             .stopping(m_pin);
-        let plunger_contact = spec.plunger_contact.compiled("plunger_contact")?;
-        for t in tensioners.iter_mut() {
-            t.contact = plunger_contact.clone().stopping(t.mass);
-        }
-        let heaviest = tensioners.iter().map(|t| t.mass).reduce(f64::max);
-        let plunger_contact = plunger_contact.stopping(heaviest.unwrap_or(c.link_mass));
 
         let layout = Layout::new(
             &Counts {
@@ -302,7 +297,6 @@ impl Model {
             gravity: spec.gravity,
             tooth_contact,
             guide_contact,
-            plunger_contact,
             initial: spec.initial,
             layout,
         })

@@ -405,6 +405,19 @@ mod tests {
         assert!((r.normal_force(1e-6, -1e3, 1.0) - 90.0).abs() < 1e-9);
     }
 
+    /// One RK4 step of depth d and its rate v under acceleration `acc(d, v)`.
+    fn rk4(acc: impl Fn(f64, f64) -> f64, d: f64, v: f64, h: f64) -> (f64, f64) {
+        let rk = |d: f64, v: f64| (v, acc(d, v));
+        let (a1, b1) = rk(d, v);
+        let (a2, b2) = rk(d + 0.5 * h * a1, v + 0.5 * h * b1);
+        let (a3, b3) = rk(d + 0.5 * h * a2, v + 0.5 * h * b2);
+        let (a4, b4) = rk(d + h * a3, v + h * b3);
+        (
+            d + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+            v + h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4),
+        )
+    }
+
     /// A point mass `m` meeting the law at `v0` (no other force): rebound
     /// speed over v0, by RK4 at 1e-5 of the contact period.
     fn rebound(law: &ContactLaw, m: f64, v0: f64) -> f64 {
@@ -414,13 +427,7 @@ mod tests {
         let h = 1e-5 * d_max / v0;
         let (mut d, mut v) = (0.0, v0);
         while d >= 0.0 {
-            let rk = |d: f64, v: f64| (v, acc(d.max(1e-300), v));
-            let (a1, b1) = rk(d, v);
-            let (a2, b2) = rk(d + 0.5 * h * a1, v + 0.5 * h * b1);
-            let (a3, b3) = rk(d + 0.5 * h * a2, v + 0.5 * h * b2);
-            let (a4, b4) = rk(d + h * a3, v + h * b3);
-            d += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-            v += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+            (d, v) = rk4(|d, v| acc(d.max(1e-300), v), d, v, h);
         }
         -v / v0
     }
@@ -481,13 +488,7 @@ mod tests {
         let mut peaks = Vec::new();
         let mut last = (d, v);
         while peaks.len() < 2 {
-            let rk = |d: f64, v: f64| (v, acc(d, v));
-            let (a1, b1) = rk(d, v);
-            let (a2, b2) = rk(d + 0.5 * h * a1, v + 0.5 * h * b1);
-            let (a3, b3) = rk(d + 0.5 * h * a2, v + 0.5 * h * b2);
-            let (a4, b4) = rk(d + h * a3, v + h * b3);
-            d += h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-            v += h / 6.0 * (b1 + 2.0 * b2 + 2.0 * b3 + b4);
+            (d, v) = rk4(acc, d, v, h);
             if last.1 > 0.0 && v <= 0.0 {
                 peaks.push(last.0.max(d) - d_static);
             }
