@@ -15,7 +15,7 @@
 //! ln(1 + alpha)) / alpha^2 (X = k d^(e+1) / ((e+1) m v_impact^2)), and its
 //! coefficient chi k d^e peaks there at alpha sqrt((e+1) X_max m k d^(e-1)),
 //! d its deepest point. A contact's coefficient is held to that value at its
-//! own depth (`damping_ceiling`): an impact of m or less, at any speed and for
+//! own depth (`ContactLaw::stopping`): an impact of m or less, at any speed and for
 //! any exponent, never reaches it (along the impact chi k d^e grows as d^e,
 //! the ceiling as d^((e-1)/2)), so it rebounds at r; a contact that closed
 //! slowly or at rest (chi -> infinity as v_impact -> 0), e.g. a link on a
