@@ -90,34 +90,16 @@ fn in_link_plate(p: [f64; 2], link: &Edge, other: &Edge) -> Option<(f64, [f64; 2
     Some(nearest)
 }
 
-/// Edge `link` of a link plate (its other flank `other`) against a convex
-/// body. A link end is in contact when it lies inside every line of the body
-/// and not past the facing edge's `t1` (the root); a corner of the body (the
-/// facing edge's `t0` end, the far corner) when it lies in the plate
-/// (`in_link_plate`). Either way the depth and normal are those of the
-/// nearest line, so a corner that rides over the other body's tip or end is
-/// seen from zero depth instead of sinking unseen until a facing line finds
-/// it deep. The facing edge's `t1` end is met on the link edge alone, within
-/// its range. Vertices: 0, 1 the link ends on `facing`, 4 + 2 k + (0, 1) on
-/// `lines[k]`; 2, 3 the facing edge's ends and 8 the far corner on the link
-/// edge, 9 + c on its end cap, 11 + c on the other flank (c = 0 the facing
-/// edge's `t0` end, 1 the far corner). Two nearly parallel overlapping edges
-/// give the two ends of their overlap, a discrete line load. `skip_clear`:
-/// when both link ends clear the facing line (by `CLEAR`) and the link's
-/// outward normal does not point along the facing one, the plate near the
-/// edge lies further out still (it lies behind the edge and within its
-/// range), so no point of the body (behind its facing line) can lie in it
-/// and the body's corners are not tested (the reference kernel tests the
-/// facing edge's ends always). Returns the number of contacts (at most 5).
-#[inline]
-pub fn edge_on_convex(
+/// The ends of link edge `link` inside the convex `body` (as in
+/// `edge_on_convex`), written to `out` from its start: their number, and
+/// whether both ends clear the facing line by `CLEAR`.
+#[inline(always)]
+pub(crate) fn link_ends_in_convex(
     link: &Edge,
-    other: &Edge,
     body: &Convex,
     max_depth: f64,
-    skip_clear: bool,
     out: &mut [Contact; 5],
-) -> usize {
+) -> (usize, bool) {
     let facing = body.facing;
     let mut n = 0;
     let mut clear = true;
@@ -150,6 +132,39 @@ pub fn edge_on_convex(
             n += 1;
         }
     }
+    (n, clear)
+}
+
+/// Edge `link` of a link plate (its other flank `other`) against a convex
+/// body. A link end is in contact when it lies inside every line of the body
+/// and not past the facing edge's `t1` (the root); a corner of the body (the
+/// facing edge's `t0` end, the far corner) when it lies in the plate
+/// (`in_link_plate`). Either way the depth and normal are those of the
+/// nearest line, so a corner that rides over the other body's tip or end is
+/// seen from zero depth instead of sinking unseen until a facing line finds
+/// it deep. The facing edge's `t1` end is met on the link edge alone, within
+/// its range. Vertices: 0, 1 the link ends on `facing`, 4 + 2 k + (0, 1) on
+/// `lines[k]`; 2, 3 the facing edge's ends and 8 the far corner on the link
+/// edge, 9 + c on its end cap, 11 + c on the other flank (c = 0 the facing
+/// edge's `t0` end, 1 the far corner). Two nearly parallel overlapping edges
+/// give the two ends of their overlap, a discrete line load. `skip_clear`:
+/// when both link ends clear the facing line (by `CLEAR`) and the link's
+/// outward normal does not point along the facing one, the plate near the
+/// edge lies further out still (it lies behind the edge and within its
+/// range), so no point of the body (behind its facing line) can lie in it
+/// and the body's corners are not tested (the reference kernel tests the
+/// facing edge's ends always). Returns the number of contacts (at most 5).
+#[inline]
+pub fn edge_on_convex(
+    link: &Edge,
+    other: &Edge,
+    body: &Convex,
+    max_depth: f64,
+    skip_clear: bool,
+    out: &mut [Contact; 5],
+) -> usize {
+    let (mut n, clear) = link_ends_in_convex(link, body, max_depth, out);
+    let facing = body.facing;
     let skip_facing = skip_clear && clear && dot(link.normal, facing.normal) <= 0.0;
     let tip_corner = |c: usize, p: [f64; 2], out: &mut [Contact; 5], n: &mut usize| {
         if let Some((depth, normal, line)) = in_link_plate(p, link, other) {

@@ -257,6 +257,27 @@ mod tests {
         }
     }
 
+    /// Walk `path` (400 samples a leg) with the depth `depth_at` each point
+    /// gives: it must change by no more than the distance moved (continuous,
+    /// from zero). Returns the deepest and the last depth.
+    fn walk(path: &[[f64; 2]], mut depth_at: impl FnMut([f64; 2]) -> f64) -> (f64, f64) {
+        let mut last: Option<([f64; 2], f64)> = None;
+        let mut deepest: f64 = 0.0;
+        for leg in path.windows(2) {
+            for k in 0..=400 {
+                let q = add(leg[0], scale(sub(leg[1], leg[0]), k as f64 / 400.0));
+                let depth = depth_at(q);
+                if let Some((q0, d0)) = last {
+                    let moved = dot(sub(q, q0), sub(q, q0)).sqrt();
+                    assert!((depth - d0).abs() <= moved * (1.0 + 1e-9) + 1e-15, "{q:?}");
+                }
+                last = Some((q, depth));
+                deepest = deepest.max(depth);
+            }
+        }
+        (deepest, last.expect("a path").1)
+    }
+
     #[test]
     fn seated_silent_link_flank_lies_on_the_tooth_flank() {
         let shape = silent_link();
@@ -320,43 +341,32 @@ mod tests {
             [u - 60e-6, -w - 0.1e-3],
         ];
         let mut out = [Contact::default(); 5];
-        let mut last: Option<([f64; 2], f64)> = None;
-        let mut deepest: f64 = 0.0;
-        for leg in path.windows(2) {
-            for k in 0..=400 {
-                let q = add(leg[0], scale(sub(leg[1], leg[0]), k as f64 / 400.0));
-                // A link flank ending at q, its other end far outside the tooth.
-                let link = Edge {
-                    origin: q,
-                    dir: [1.0, 0.0],
-                    normal: [0.0, 1.0],
-                    t0: 1e-3,
-                    t1: 0.0,
-                };
-                // Its other flank far behind.
-                let other = Edge {
-                    origin: [q[0], q[1] - 1.0],
-                    normal: [0.0, -1.0],
-                    ..link
-                };
-                let tooth = behind_facing(&behind, &ahead, &tip);
-                let n = edge_on_convex(&link, &other, &tooth, 1e-3, true, &mut out);
-                let depth = out[..n]
-                    .iter()
-                    .filter(|c| c.vertex != 2 && c.vertex != 3)
-                    .map(|c| c.depth)
-                    .fold(0.0, f64::max);
-                if let Some((q0, d0)) = last {
-                    let moved = dot(sub(q, q0), sub(q, q0)).sqrt();
-                    assert!((depth - d0).abs() <= moved * (1.0 + 1e-9) + 1e-15, "{q:?}");
-                }
-                last = Some((q, depth));
-                deepest = deepest.max(depth);
-            }
-        }
+        let (deepest, last) = walk(&path, |q| {
+            // A link flank ending at q, its other end far outside the tooth.
+            let link = Edge {
+                origin: q,
+                dir: [1.0, 0.0],
+                normal: [0.0, 1.0],
+                t0: 1e-3,
+                t1: 0.0,
+            };
+            // Its other flank far behind.
+            let other = Edge {
+                origin: [q[0], q[1] - 1.0],
+                normal: [0.0, -1.0],
+                ..link
+            };
+            let tooth = behind_facing(&behind, &ahead, &tip);
+            let n = edge_on_convex(&link, &other, &tooth, 1e-3, true, &mut out);
+            out[..n]
+                .iter()
+                .filter(|c| c.vertex != 2 && c.vertex != 3)
+                .map(|c| c.depth)
+                .fold(0.0, f64::max)
+        });
         // 60 um under the land's middle, 0 outside.
         assert!((deepest - 60e-6).abs() < 1e-9, "{deepest}");
-        assert_eq!(last.unwrap().1, 0.0);
+        assert_eq!(last, 0.0);
     }
 
     #[test]
@@ -393,45 +403,33 @@ mod tests {
             (ahead.at(ahead.t0), [8, 10, 12]),
         ] {
             let mut out = [Contact::default(); 5];
-            let mut last: Option<([f64; 2], f64)> = None;
-            let mut deepest: f64 = 0.0;
-            for leg in path.windows(2) {
-                for k in 0..=400 {
-                    let [t, d] = add(leg[0], scale(sub(leg[1], leg[0]), k as f64 / 400.0));
-                    // The plate moved so that the corner lies at (t, d).
-                    let at = add(corner, sub(scale(front.normal, d), scale(front.dir, t)));
-                    let shift = sub(at, front.origin);
-                    let moved = |e: &Edge| Edge {
-                        origin: add(e.origin, shift),
-                        ..*e
+            let (deepest, last) = walk(&path, |[t, d]| {
+                // The plate moved so that the corner lies at (t, d).
+                let at = add(corner, sub(scale(front.normal, d), scale(front.dir, t)));
+                let shift = sub(at, front.origin);
+                let moved = |e: &Edge| Edge {
+                    origin: add(e.origin, shift),
+                    ..*e
+                };
+                let (link, other) = (moved(&front), moved(&rear));
+                let tooth = behind_facing(&behind, &ahead, &tip);
+                let n = edge_on_convex(&link, &other, &tooth, max_depth, true, &mut out);
+                let mine = out[..n].iter().filter(|c| vertices.contains(&c.vertex));
+                for c in mine.clone() {
+                    assert_eq!(c.point, corner);
+                    // Pushed back along the flank off the cap, else off the flank.
+                    let off = if c.vertex == vertices[1] {
+                        link.dir
+                    } else {
+                        link.normal
                     };
-                    let (link, other) = (moved(&front), moved(&rear));
-                    let tooth = behind_facing(&behind, &ahead, &tip);
-                    let n = edge_on_convex(&link, &other, &tooth, max_depth, true, &mut out);
-                    let mine = out[..n].iter().filter(|c| vertices.contains(&c.vertex));
-                    let depth = mine.clone().map(|c| c.depth).fold(0.0, f64::max);
-                    for c in mine {
-                        assert_eq!(c.point, corner);
-                        // Pushed back along the flank off the cap, else off the flank.
-                        let off = if c.vertex == vertices[1] {
-                            link.dir
-                        } else {
-                            link.normal
-                        };
-                        assert!(dot(c.normal, off) < -1.0 + 1e-12, "{t} {d}");
-                    }
-                    let q = [t, d];
-                    if let Some((q0, d0)) = last {
-                        let step = dot(sub(q, q0), sub(q, q0)).sqrt();
-                        assert!((depth - d0).abs() <= step * (1.0 + 1e-9) + 1e-15, "{q:?}");
-                    }
-                    last = Some((q, depth));
-                    deepest = deepest.max(depth);
+                    assert!(dot(c.normal, off) < -1.0 + 1e-12, "{t} {d}");
                 }
-            }
+                mine.map(|c| c.depth).fold(0.0, f64::max)
+            });
             // 0.3 mm past the cap, 0 once out through the flank.
             assert!((deepest - 0.3e-3).abs() < 1e-9, "{deepest}");
-            assert_eq!(last.unwrap().1, 0.0);
+            assert_eq!(last, 0.0);
         }
     }
 

@@ -7,7 +7,9 @@ use crate::contact_memory::{guide_feature, tooth_feature};
 use crate::contacts::{self, link_edge, sprocket_centre};
 use crate::data::{Against, Data, LinkContact, WHERE_GUIDE, WHERE_TOOTH};
 use crate::geometry::link::LinkShape;
-use crate::geometry::pair::{circle_edge, circle_in_arc, point_convex_arc, Convex, Edge, CLEAR};
+use crate::geometry::pair::{
+    circle_edge, circle_in_arc, link_ends_in_convex, point_convex_arc, Convex, Edge,
+};
 use crate::geometry::shoe::place;
 use crate::geometry::tooth::{edge_to_world, ToothShape};
 use crate::geometry::vec2::{add, dot, fast_atan2, scale, sub};
@@ -24,7 +26,8 @@ fn found(d: &mut Data, law_depth: f64, kind: u8, body: usize, c: LinkContact) {
 
 /// `pair::edge_on_convex` before the tooth's corners were tested against the
 /// link plate (review4 G1): the facing edge's ends against the link edge
-/// alone, within its range and `max_depth`; the far tip corner never.
+/// alone, within its range and `max_depth`; the far tip corner never (the link
+/// ends as today).
 #[inline]
 pub(super) fn edge_on_convex_without_corners(
     link: &Edge,
@@ -34,38 +37,8 @@ pub(super) fn edge_on_convex_without_corners(
     skip_clear: bool,
     out: &mut [Contact; 5],
 ) -> usize {
-    let (facing, others) = (body.facing, body.lines);
-    let mut n = 0;
-    let mut clear = true;
-    'ends: for (vertex, t) in [(0u8, link.t0), (1, link.t1)] {
-        let p = link.at(t);
-        let r = sub(p, facing.origin);
-        let depth = -dot(r, facing.normal);
-        clear &= depth < -CLEAR;
-        if depth <= 0.0 || dot(r, facing.dir) > facing.t1 {
-            continue;
-        }
-        let mut nearest = (depth, facing.normal, vertex);
-        for (k, e) in others.iter().enumerate() {
-            let d = -dot(sub(p, e.origin), e.normal);
-            if d <= 0.0 {
-                continue 'ends;
-            }
-            if d < nearest.0 {
-                nearest = (d, e.normal, 4 + 2 * k as u8 + vertex);
-            }
-        }
-        let (depth, normal, vertex) = nearest;
-        if depth <= max_depth {
-            out[n] = Contact {
-                point: p,
-                normal,
-                depth,
-                vertex,
-            };
-            n += 1;
-        }
-    }
+    let (mut n, clear) = link_ends_in_convex(link, body, max_depth, out);
+    let facing = body.facing;
     if skip_clear && clear && dot(link.normal, facing.normal) <= 0.0 {
         return n;
     }
