@@ -264,6 +264,8 @@ CASES = [
     sim("drive", "chain.bushing.clearance", "-0.02 mm", ["clearance"]),
     sim("drive", "chain.kind", "belt", ["kind"]),
     sim("drive", "chain.flank_angle", "90 deg", ["flank_angle"]),
+    sim("drive", "chain.flank_end", "0.1 mm", ["flank_end", "flank_start", "0.3 mm"]),
+    sim("drive", "chain.flank_start", "-0.1 mm", ["flank_start", "-0.1 mm"]),
     sim("drive", "sprockets[0].teeth", 3, ["teeth"]),
     sim("drive", "sprockets[0].teeth", 1000, ["teeth"]),
     sim("drive", "sprockets[1].backlash", "-0.01 mm", ["backlash"]),

@@ -185,6 +185,19 @@ class ChainConfig(StrictModel):
                 f"chain.flank_angle = {math.degrees(self.flank_angle):g} deg: allowed "
                 f"{math.degrees(0.1):.1f} < angle < {math.degrees(1.4):.1f} deg"
             )
+        if self.kind == "silent":
+            if not self.flank_start >= 0:
+                raise ValueError(
+                    f"chain.flank_start = {self.flank_start * 1e3:g} mm: must be >= 0 (along "
+                    "the flank from the pin)"
+                )
+            end = self.flank_length_end
+            if not end > self.flank_start:
+                given = "" if self.flank_end is not None else " (from plate_height)"
+                raise ValueError(
+                    f"chain.flank_end = {end * 1e3:g} mm{given} must exceed chain.flank_start "
+                    f"= {self.flank_start * 1e3:g} mm"
+                )
         return self
 
     @property
