@@ -34,10 +34,12 @@ from camchain.drive.layout import Wrap, pitch_radius
 #: (contacts and pins, `assembly::relax`), so it tends to the equilibrium of
 #: the other forces whatever path led there. It ends when the fastest link is
 #: slower than RELAX_SPEED_TOL, where the damping holds at most m rate speed on
-#: a link (1.1e-5 N on tw550): the spring tw550's span, plunger and guide
-#: forces are then the static solve's within 1.0e-5 (1e-4 m/s leaves 2.2e-3;
-#: tests/test_drive_static_solve.py). A state whose residual acceleration is
-#: below rate x speed (the static solve's tolerance) is at rest already.
+#: a link (1.1e-5 N on tw550) and a contact's damping at rest its ceiling times
+#: the speed (1.0e-3 N on a pin on tw550's guide law): the spring tw550's span
+#: and plunger forces are then the static solve's within 1e-4 relative, a
+#: guide's within that or 2.0e-3 N (tests/test_drive_static_solve.py). A
+#: state whose residual acceleration is below rate x speed (the static solve's
+#: tolerance) is at rest already.
 RELAX_RATE = 500.0
 RELAX_TIME = 0.5
 RELAX_SPEED_TOL = 1e-5
