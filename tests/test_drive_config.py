@@ -309,3 +309,19 @@ def test_the_core_itself_refuses_non_finite_and_negative_values_naming_the_field
         with pytest.raises(ValueError) as err:
             Simulation(bad.to_json())
         assert words in str(err.value)
+
+
+def test_a_refusal_by_the_core_is_bad_input_not_a_traceback(capsys, monkeypatch):
+    # review5: the core's own checks of the assembled model (each the config
+    # should repeat) reached the CLI as a ValueError traceback.
+    import camchain.drive.compile as compile_module
+    from camchain.cli import main
+
+    def refuse(spec_json, *args, **kwargs):
+        raise ValueError("chain.shape.flank_t_max = 1e-3: must exceed flank_t_min 2e-3")
+
+    monkeypatch.setattr(compile_module, "Simulation", refuse)
+    assert main(["simulate", "tw550", "--revs", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "assembled model is refused" in err and "chain.shape.flank_t_max = 1e-3" in err
+    assert "Traceback" not in err

@@ -347,7 +347,12 @@ def compile_drive(
         plunger_contact=contact_law(cfg.plunger_contact or cfg.guide_contact, friction=0.0),
         initial=initial_spec(wrap),
     )
-    sim = Simulation(model_spec.to_json())
+    try:
+        sim = Simulation(model_spec.to_json())
+    except ValueError as exc:
+        # The core checks the assembled model too (chain.shape, sprocket
+        # teeth): what it refuses that the config did not is still bad input.
+        raise ConfigError(f"drive: the assembled model is refused: {exc}") from None
     rest = None
     if at_rest:
         rest = rest_state(sim, cfg)
