@@ -30,6 +30,10 @@ the RMS), the plunger travel peak to peak within 10 % (the extreme of a run,
 scattering by a few % from run to run; 10 % of the 0.1 mm at 1000 rpm is
 0.01 mm, against a 12 mm stroke and the 0.5 mm test_hydraulic_tensioner
 allows at 6000 rpm).
+
+tw550 steps at the contact resolution (below the stability limit), so the
+default safety itself is held on tw550's drive on stiff bushings, where the
+limit sets the step.
 """
 
 import math
@@ -40,6 +44,7 @@ from camchain.config.drive import load_drive
 from camchain.drive import compile_drive, compile_engine_drive, simulate
 from camchain.drive.cases import tw550_drive_data
 from camchain.drive.headline import span_figures, tensioner_figures
+from camchain.drive.run import build
 from camchain.drive.statistics import equivalence
 from camchain.engine import compile_engine, parse_config, read_config_text
 
@@ -163,6 +168,38 @@ def test_the_rule_step_keeps_the_plunger_on_its_pad_on_soft_bushings(soft_bushin
     verdicts = {k: e for k, e in _verdicts(_values(coarse), _values(fine)).items() if k[1] in pad}
     assert len(verdicts) == 3
     failed = {key: str(e) for (_, key), e in verdicts.items() if not e.holds}
+    assert not failed, failed
+
+
+#: Stiff bushings: 24 runs of 4 turns (about 35 s CPU). 12 left the travel's
+#: interval across its bound (-5.6 %, CI -10.06..-1.16 %): undecided, not
+#: refused; 24 decide it (review5; lead's runs).
+STIFF_RUNS, STIFF_REVS = 24, 4
+
+
+@pytest.fixture(scope="module")
+def stiff_bushing_ensembles():
+    """tw550's drive on bushings of 5e8 N/m (ten times its own): the pins'
+    mode is the bushings', above the contacts' period, so the rule's step is
+    DEFAULT_SAFETY x the stability limit itself (tw550 and the soft bushings
+    step at the contact resolution and never test the safety)."""
+    data = tw550_drive_data()
+    data["chain"]["bushing"]["stiffness"] = "5e8 N/m"
+    model = compile_drive(load_drive(data, "tw550 drive on stiff bushings"))
+    sim, _ = build(model, rpm=RPM)
+    assert sim.dt_reason.startswith("1 x stability limit"), sim.dt_reason
+    return _default_and_half(model, rpm=RPM, runs=STIFF_RUNS, revs=STIFF_REVS)
+
+
+def test_the_default_safety_itself_is_converged_on_stiff_bushings(stiff_bushing_ensembles):
+    # Measured (24 x 4 turns at 1.0 x 1.11 us, fitted 1.05 us): RMS within
+    # +0.11 %, peaks +0.41..+1.27 % (tight CI +0.99..+1.55 %), pad 1.0000,
+    # force +0.04 %, travel -5.75 % (CI -9.39..-2.11 %).
+    (coarse, dt), (fine, dt_fine) = stiff_bushing_ensembles
+    assert dt_fine == pytest.approx(dt / 2)
+    verdicts = _verdicts(_values(coarse), _values(fine))
+    assert len(verdicts) == 16
+    failed = {f"{span} {key}": str(e) for (span, key), e in verdicts.items() if not e.holds}
     assert not failed, failed
 
 
