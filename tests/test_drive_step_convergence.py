@@ -172,8 +172,8 @@ def test_the_rule_step_keeps_the_plunger_on_its_pad_on_soft_bushings(soft_bushin
 
 
 #: Stiff bushings: 24 runs of 4 turns (about 35 s CPU). 12 left the travel's
-#: interval across its bound (-5.6 %, CI -10.06..-1.16 %): undecided, not
-#: refused; 24 decide it (review5; lead's runs).
+#: interval across its bound (-5.6 %, CI -10.06..-1.16 %, at the step fitted
+#: to 20 us samples): undecided, not refused; 24 decide it (review5; lead's runs).
 STIFF_RUNS, STIFF_REVS = 24, 4
 
 
@@ -188,14 +188,21 @@ def stiff_bushing_ensembles():
     model = compile_drive(load_drive(data, "tw550 drive on stiff bushings"))
     sim, _ = build(model, rpm=RPM)
     assert sim.dt_reason.startswith("1 x stability limit"), sim.dt_reason
-    return _default_and_half(model, rpm=RPM, runs=STIFF_RUNS, revs=STIFF_REVS)
+    # Samples 19 of the rule's steps apart (21.1 us): at the default 20 us the
+    # step is shortened to fit the interval, 20 us / 19 = 1.05 us, 0.95 of it.
+    data["run"]["sample_interval"] = f"{19 * sim.dt!r} s"
+    model = compile_drive(load_drive(data, "tw550 drive on stiff bushings"))
+    return sim.dt, _default_and_half(model, rpm=RPM, runs=STIFF_RUNS, revs=STIFF_REVS)
 
 
 def test_the_default_safety_itself_is_converged_on_stiff_bushings(stiff_bushing_ensembles):
-    # Measured (24 x 4 turns at 1.0 x 1.11 us, fitted 1.05 us): RMS within
-    # +0.11 %, peaks +0.41..+1.27 % (tight CI +0.99..+1.55 %), pad 1.0000,
-    # force +0.04 %, travel -5.75 % (CI -9.39..-2.11 %).
-    (coarse, dt), (fine, dt_fine) = stiff_bushing_ensembles
+    # Measured (24 x 4 turns at 1.0 x 1.11 us, the limit itself): RMS within
+    # +0.11 %, peaks +0.60..+1.58 % (crank CI +1.37..+1.79 %), pad 1.0000,
+    # force +0.04 %, travel -0.41 % (CI -6.74..+5.92 %). At the fitted
+    # 1.05 us (0.95 of the limit): peaks +0.41..+1.27 %, travel -5.75 %
+    # (CI -9.39..-2.11 %).
+    limit, ((coarse, dt), (fine, dt_fine)) = stiff_bushing_ensembles
+    assert dt == pytest.approx(limit, rel=1e-9), "the run takes the rule's step itself"
     assert dt_fine == pytest.approx(dt / 2)
     verdicts = _verdicts(_values(coarse), _values(fine))
     assert len(verdicts) == 16
