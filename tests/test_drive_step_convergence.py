@@ -143,6 +143,14 @@ def test_default_step_gives_the_plunger_figures_of_half_the_step_at_1000_rpm(slo
     assert not failed, failed
 
 
+#: Soft bushings: 24 runs of 4 turns at 2.0 us (about 18 s CPU). 6 runs gave
+#: the tight-span peak +0.94 % (CI +0.38..+1.50 %) and 12 gave -1.05 % (CI
+#: -1.44..-0.67 %): a few chaotic runs understate the spread of a per-turn
+#: peak, so the span figures are held on 24, where the inlet peak's interval
+#: is +-0.9 %, not +-1.3 % (12) or +-2.7 % (6).
+SOFT_RUNS, SOFT_REVS = 24, 4
+
+
 @pytest.fixture(scope="module")
 def soft_bushing_ensembles():
     """tw550's drive on bushings of 1e7 N/m (a fifth of its own): the stability
@@ -152,22 +160,22 @@ def soft_bushing_ensembles():
     data = tw550_drive_data()
     data["chain"]["bushing"]["stiffness"] = "1e7 N/m"
     model = compile_drive(load_drive(data, "tw550 drive on soft bushings"))
-    return _default_and_half(model, rpm=RPM, runs=6, revs=4)
+    sim, _ = build(model, rpm=RPM)
+    assert sim.dt_reason.startswith("contact resolution"), sim.dt_reason
+    return _default_and_half(model, rpm=RPM, runs=SOFT_RUNS, revs=SOFT_REVS)
 
 
-def test_the_rule_step_keeps_the_plunger_on_its_pad_on_soft_bushings(soft_bushing_ensembles):
-    # The pad's figures only: the peaks' and the travel's intervals need
-    # more runs than this test spends (6 x 4 turns at the resolution step,
-    # 2.0 us: tight-span peak +0.94 %, CI +0.38..+1.50 %, inlet -0.05 %, CI
-    # +-2.7 %; travel +1.0 %, CI +-7.5 %). With contact damping capped at
-    # m / dt_limit the tight-span peak was 2.2 % (CI 1.8..2.7 %) below half
-    # the step (12 x 4 turns).
+def test_the_rule_step_is_converged_on_soft_bushings(soft_bushing_ensembles):
+    # Measured (24 x 4 turns, 2.0 us against 1.0 us): RMS within -0.15..+0.10 %,
+    # peaks -0.89 % (tight, CI -1.16..-0.62 %) to +0.46 % (inlet, CI
+    # -0.41..+1.33 %), pad 1.0000, force +0.19 %, travel +0.22 % (CI -5.97..+6.40 %).
+    # With contact damping capped at m / dt_limit the tight-span peak was
+    # 2.2 % (CI 1.8..2.7 %) below half the step and the pad chattered.
     (coarse, dt), (fine, dt_fine) = soft_bushing_ensembles
     assert dt_fine == pytest.approx(dt / 2)
-    pad = ("contact_fraction", "samples_in_full_contact", "force_mean_N")
-    verdicts = {k: e for k, e in _verdicts(_values(coarse), _values(fine)).items() if k[1] in pad}
-    assert len(verdicts) == 3
-    failed = {key: str(e) for (_, key), e in verdicts.items() if not e.holds}
+    verdicts = _verdicts(_values(coarse), _values(fine))
+    assert len(verdicts) == 16
+    failed = {f"{span} {key}": str(e) for (span, key), e in verdicts.items() if not e.holds}
     assert not failed, failed
 
 
