@@ -156,6 +156,10 @@ CASES = [
     flag("torque", "torque", "sc400", "--rpm", "-inf", words=["--rpm", "finite"]),
     flag("simulate", "simulate", "tw550", "--dt", "1e-12", words=["steps", "--max-steps"]),
     flag("simulate", "simulate", "tw550", "--max-steps", "0", words=["--max-steps"]),
+    flag("sweep", "sweep", "tw550", "--max-steps", "0", words=["--max-steps"]),
+    flag(
+        "runup", "runup", "tw550", "--rpm", "1000:2000", "--max-steps", "-1", words=["--max-steps"]
+    ),
     flag("simulate", "simulate", "tw550", "--out", "{tmp}/file.txt", words=["--out"]),
     flag("simulate", "simulate", "tw550", "--cams", "{tmp}/binary.toml", words=["binary"]),
     flag("simulate", "simulate", "sc400", words=["[drive]"]),

@@ -268,3 +268,23 @@ def test_regression_a_sweep_written_before_the_per_case_step_resumes_with_each_s
     assert ds["time_step"].values.ravel()[0] == case.attrs["dt"]
     assert ds["time_step_rule"].values.ravel()[0] == case.attrs["dt_rule"]
     assert ds["time_step"].attrs["units"] == "s"
+
+
+@pytest.mark.parametrize(
+    "command",
+    [["sweep", "--vary", "drive.chain.links=40,42"], ["runup", "--rpm", "1000:2000"]],
+)
+def test_a_case_of_more_steps_than_max_steps_is_refused_before_any_case_runs(
+    tmp_path, capsys, command
+):
+    # review6: a sweep or run-up case of 5.5e12 steps (a plunger of 1e-9 g)
+    # ran without a word; `simulate` refuses such a run (--max-steps).
+    out = tmp_path / "out"
+    engine = write_tiny_engine(tmp_path)
+    args = [command[0], str(engine), *command[1:], "--max-steps", "1000"]
+    status = main([*args, "--workers", "1", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert status == 2 and "Traceback" not in err
+    for words in ("sweep case 0", "time steps of the run", "exceeds the limit 1000", "--max-steps"):
+        assert words in err
+    assert not out.exists()

@@ -58,7 +58,7 @@ def run(args) -> int:
 
     speeds = ladder(*parse_rpm_range(args.rpm, "--rpm"), args.step)
     grid, source, revs = start(args, speeds, [])
-    model = compile_case(CaseJob(source, (), grid.cases[0], revs))
+    model = compile_case(CaseJob(source, (), grid.cases[0], revs, max_steps=args.max_steps))
     orders = args.orders or default_orders(model)
     modes = natural_frequencies(model, args.modes)
     status, combined, report, rows = execute(args, grid, source, revs, "runup")

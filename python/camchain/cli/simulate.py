@@ -22,15 +22,9 @@ MAX_STEPS = 20_000_000
 
 def planned_steps(model, args, rpm) -> tuple[float, float]:
     """(time steps, step [s]) the run at `rpm` would take, from the step the core chooses."""
-    from camchain.drive.run import RELAX_TIME, build
+    from camchain.drive.run import planned_steps
 
-    run = model.config.run
-    sim, omega = build(model, rpm, args.dt)
-    t_end = args.time
-    if t_end is None:
-        revs = run.crank_revs if args.revs is None else args.revs
-        t_end = run.settle_time + revs * 2 * math.pi / abs(omega)
-    return (t_end + RELAX_TIME) / sim.dt, sim.dt
+    return planned_steps(model, rpm, args.revs, args.time, args.dt)
 
 
 def _clean(value):

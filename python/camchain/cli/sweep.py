@@ -9,7 +9,8 @@ import shutil
 import sys
 from pathlib import Path
 
-from camchain.cli.arguments import CONFIG_HELP, positive, rpm_list
+from camchain.cli.arguments import CONFIG_HELP, add_size_limit, positive, rpm_list
+from camchain.cli.simulate import MAX_STEPS
 
 EXIT_CASES_FAILED = 1
 #: Sub-folder of --out with the combined result, written when every case is finished.
@@ -50,6 +51,7 @@ def execute(args, grid, source, revs, kind: str):
         workers=args.workers,
         scheduler=args.scheduler,
         identity=json.loads(json.dumps(identity, default=str)),
+        max_steps=args.max_steps,
     )
     rows = store.finished()
     combined = None
@@ -162,6 +164,7 @@ def add_run_arguments(p: argparse.ArgumentParser, out_default: str) -> None:
         f"(default {out_default})",
     )
     p.add_argument("--json", action="store_true", help="print what ran and the table as JSON")
+    add_size_limit(p, "--max-steps", MAX_STEPS, "time steps of a case")
 
 
 #: Crank revolutions per case at most (a typo such as 1e6 is refused before work).

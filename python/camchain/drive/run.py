@@ -36,6 +36,23 @@ def build(model: DriveModel, rpm: float | None = None, dt: float | None = None, 
     ), omega
 
 
+def planned_steps(
+    model: DriveModel,
+    rpm: float | None = None,
+    revs: float | None = None,
+    t_end: float | None = None,
+    dt: float | None = None,
+) -> tuple[float, float]:
+    """(time steps, step [s]) a run at `rpm` takes, its pre-load's relaxation
+    included, from the step the core chooses (checked before a run starts)."""
+    run = model.config.run
+    sim, omega = build(model, rpm, dt)
+    if t_end is None:
+        revs = run.crank_revs if revs is None else revs
+        t_end = run.settle_time + revs * 2 * math.pi / abs(omega)
+    return (t_end + RELAX_TIME) / sim.dt, sim.dt
+
+
 def preload(sim: Simulation, rate: float = RELAX_RATE) -> tuple[int, float, bool]:
     """Static pre-load by dynamic relaxation, drivers held. The assembly at
     rest (`camchain.drive.equilibrium`) takes no step; a wrap that is not

@@ -5,6 +5,7 @@ state, gauge signals and their order spectra)."""
 
 from __future__ import annotations
 
+import math
 import os
 import socket
 import time
@@ -31,6 +32,8 @@ class CaseJob:
     case: Case
     revs: float
     max_order: float = MAX_ORDER
+    #: Time steps a case may take (--max-steps), checked with its drive.
+    max_steps: float = math.inf
 
 
 @dataclass
@@ -48,14 +51,22 @@ def compile_case(job: CaseJob):
     """The compiled drive of a case (ConfigError names the case and field)."""
     from camchain.config.base import ConfigError
     from camchain.drive import compile_engine_drive
+    from camchain.drive.run import planned_steps
     from camchain.engine import compile_engine
 
     cfg = case_config(job.source.data, list(job.axes), job.case, job.source.label)
     label = f"{job.source.label}: sweep case {job.case.index} ({job.case.title})"
     try:
-        return compile_engine_drive(compile_engine(cfg, job.source.base, label))
+        model = compile_engine_drive(compile_engine(cfg, job.source.base, label))
     except ConfigError as exc:
         raise ConfigError(f"{label}: {exc}") from None
+    steps, dt = planned_steps(model, job.case.rpm, job.revs)
+    if steps > job.max_steps:
+        raise ConfigError(
+            f"{label}: time steps of the run (step {dt:.3g} s) = {steps:.4g} exceeds the "
+            f"limit {job.max_steps:g}; give --max-steps N to allow more on purpose"
+        )
+    return model
 
 
 def run_case(job: CaseJob) -> CaseOutcome:

@@ -105,9 +105,12 @@ def run_sweep(
     scheduler: str | None = None,
     progress: bool = True,
     identity: dict | None = None,
+    max_steps: float = math.inf,
 ) -> tuple[SweepStore, SweepReport]:
     """Run the unfinished cases of `grid`, recording each in `out` as it finishes."""
-    jobs = [CaseJob(source, tuple(grid.axes), case, revs) for case in grid.cases]
+    jobs = [
+        CaseJob(source, tuple(grid.axes), case, revs, max_steps=max_steps) for case in grid.cases
+    ]
     for job in jobs:  # the schema first: quick, and before any worker starts
         case_config(source.data, list(grid.axes), job.case, source.label)
     store = SweepStore(out, grid, identity or {})
