@@ -143,11 +143,9 @@ def test_default_step_gives_the_plunger_figures_of_half_the_step_at_1000_rpm(slo
     assert not failed, failed
 
 
-#: Soft bushings: 24 runs of 4 turns at 2.0 us (about 18 s CPU). 6 runs gave
-#: the tight-span peak +0.94 % (CI +0.38..+1.50 %) and 12 gave -1.05 % (CI
-#: -1.44..-0.67 %): a few chaotic runs understate the spread of a per-turn
-#: peak, so the span figures are held on 24, where the inlet peak's interval
-#: is +-0.9 %, not +-1.3 % (12) or +-2.7 % (6).
+#: Soft bushings: 24 runs of 4 turns at 2.0 us (about 18 s CPU). Fewer leave
+#: the peaks undecided, not refused: 6 runs put the inlet peak at +1.69 % (CI
+#: +0.32..+3.07 %), 12 at +0.71 % (CI -0.58..+2.00 %); 24 decide every figure.
 SOFT_RUNS, SOFT_REVS = 24, 4
 
 
