@@ -164,15 +164,6 @@ def add_size_limit(parser, flag: str, default: int, what: str) -> None:
     )
 
 
-def check_size(what: str, value: float, limit: int, raise_flag: str) -> None:
-    """Refuse a size above `limit` before memory or time is spent on it."""
-    if value > limit:
-        raise ConfigError(
-            f"{what} = {value:.4g} exceeds the limit {limit:g}; "
-            f"give {raise_flag} to allow more on purpose"
-        )
-
-
 def load_config(source):
     from camchain.engine import load
 

@@ -13,14 +13,13 @@ from camchain.cli.arguments import (
     MAX_DEGREE,
     add_size_limit,
     bezier_degree,
-    check_size,
     load_config,
     parse_rpm_list,
     parse_rpm_range,
     positive,
     rpm,
 )
-from camchain.config.base import ConfigError
+from camchain.config.base import ConfigError, check_size
 
 
 def parse_lift_at(engine, items: list[str] | None):

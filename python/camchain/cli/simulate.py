@@ -10,11 +10,11 @@ from pathlib import Path
 from camchain.cli.arguments import (
     EXIT_BAD_INPUT,
     add_size_limit,
-    check_size,
     load_config,
     positive,
     rpm_list,
 )
+from camchain.config.base import check_size
 
 #: Time steps a run may take unless --max-steps allows more (tw550: about 2 min).
 MAX_STEPS = 20_000_000

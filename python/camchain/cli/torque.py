@@ -10,11 +10,11 @@ from camchain.cli.arguments import (
     CONFIG_HELP,
     MAX_POINTS,
     add_size_limit,
-    check_size,
     grid_points,
     load_config,
     rpm_list,
 )
+from camchain.config.base import check_size
 
 
 def run(args) -> int:

@@ -18,6 +18,15 @@ class ConfigError(ValueError):
     """Bad input, reported as one message; the CLI maps it to exit status 2."""
 
 
+def check_size(what: str, value: float, limit: int, raise_flag: str) -> None:
+    """Refuse a size above `limit` before memory or time is spent on it."""
+    if value > limit:
+        raise ConfigError(
+            f"{what} = {value:.4g} exceeds the limit {limit:g}; "
+            f"give {raise_flag} to allow more on purpose"
+        )
+
+
 def _location(loc: tuple, tags: frozenset[str]) -> str:
     out = ""
     for part in loc:

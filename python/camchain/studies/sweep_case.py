@@ -49,7 +49,7 @@ class CaseOutcome:
 
 def compile_case(job: CaseJob):
     """The compiled drive of a case (ConfigError names the case and field)."""
-    from camchain.config.base import ConfigError
+    from camchain.config.base import ConfigError, check_size
     from camchain.drive import compile_engine_drive
     from camchain.drive.run import planned_steps
     from camchain.engine import compile_engine
@@ -61,11 +61,9 @@ def compile_case(job: CaseJob):
     except ConfigError as exc:
         raise ConfigError(f"{label}: {exc}") from None
     steps, dt = planned_steps(model, job.case.rpm, job.revs)
-    if steps > job.max_steps:
-        raise ConfigError(
-            f"{label}: time steps of the run (step {dt:.3g} s) = {steps:.4g} exceeds the "
-            f"limit {job.max_steps:g}; give --max-steps N to allow more on purpose"
-        )
+    check_size(
+        f"{label}: time steps of the run (step {dt:.3g} s)", steps, job.max_steps, "--max-steps N"
+    )
     return model
 
 
